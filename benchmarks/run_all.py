@@ -1,0 +1,24 @@
+"""Run every benchmark and print the README performance table (``make bench``)."""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+
+import bench_synergy
+
+
+def main() -> None:
+    print(f"python {platform.python_version()}, {platform.machine()}, {os.cpu_count()} cores\n")
+    rows = bench_synergy.main()
+    print("\n| benchmark | median | p99 | numpy baseline median | ratio |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        print(r)
+
+
+if __name__ == "__main__":
+    main()
