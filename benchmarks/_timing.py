@@ -26,8 +26,9 @@ class Timing:
         return float(np.percentile(self.samples, 99))
 
 
-def measure(name: str, fn: Callable[[], object], calls: int, inner: int = 1,
-            warmup: int = 3) -> Timing:
+def measure(
+    name: str, fn: Callable[[], object], calls: int, inner: int = 1, warmup: int = 3
+) -> Timing:
     """Time ``calls`` samples of ``inner`` back-to-back calls of ``fn``; per-call seconds."""
     for _ in range(warmup):
         fn()
@@ -59,5 +60,6 @@ def report(title: str, ours: Timing, baseline: Timing) -> str:
     for t in (ours, baseline):
         print(f"  {t.name:<38s} median {fmt(t.median):>9s}   p99 {fmt(t.p99):>9s}")
     print(f"  ratio ours/baseline (median)           {ratio:.2f}")
-    return (f"| {title} | {fmt(ours.median)} | {fmt(ours.p99)} | {fmt(baseline.median)} "
-            f"| {ratio:.2f} |")
+    return (
+        f"| {title} | {fmt(ours.median)} | {fmt(ours.p99)} | {fmt(baseline.median)} | {ratio:.2f} |"
+    )

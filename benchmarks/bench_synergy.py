@@ -45,17 +45,25 @@ def main() -> list[str]:
         for s in range(X.shape[2]):
             numpy_fit(X[:, :, s])
 
-    rows.append(report(f"fit {label}, 7 subjects (4000x23 each)",
-                       measure("SynergyBasis.fit x7", fit_all, calls=30),
-                       measure("numpy mean+svd x7", np_fit_all, calls=30)))
+    rows.append(
+        report(
+            f"fit {label}, 7 subjects (4000x23 each)",
+            measure("SynergyBasis.fit x7", fit_all, calls=30),
+            measure("numpy mean+svd x7", np_fit_all, calls=30),
+        )
+    )
 
     rng = np.random.default_rng(1)
     basis = SynergyBasis.fit(X[:, :, 0])
     P = rng.normal(size=(1_000_000, 23))
     S, mean = basis.S.copy(), basis.mean.copy()
-    rows.append(report("project 10^6 postures (23-D, k=23)",
-                       measure("SynergyBasis.project", lambda: basis.project(P), calls=15),
-                       measure("numpy (X - mean) @ S", lambda: (P - mean) @ S, calls=15)))
+    rows.append(
+        report(
+            "project 10^6 postures (23-D, k=23)",
+            measure("SynergyBasis.project", lambda: basis.project(P), calls=15),
+            measure("numpy (X - mean) @ S", lambda: (P - mean) @ S, calls=15),
+        )
+    )
 
     b9 = SynergyBasis.fit(rng.normal(size=(500, 9)) @ rng.normal(size=(9, 9)))
     x = rng.normal(size=9)
@@ -71,9 +79,13 @@ def main() -> list[str]:
         s = S9.T @ (x - m9)
         S9 @ s
 
-    rows.append(report("hot path: project + force_from_synergy (9-D)",
-                       measure("SynergyBasis (out=, no allocation)", hot, calls=20000, inner=10),
-                       measure("numpy S.T @ (x - mean); S @ z", np_hot, calls=20000, inner=10)))
+    rows.append(
+        report(
+            "hot path: project + force_from_synergy (9-D)",
+            measure("SynergyBasis (out=, no allocation)", hot, calls=20000, inner=10),
+            measure("numpy S.T @ (x - mean); S @ z", np_hot, calls=20000, inner=10),
+        )
+    )
     return rows
 
 

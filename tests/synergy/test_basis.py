@@ -183,8 +183,13 @@ def test_fit_rejects_bad_options_and_warns_on_constant(rng: np.random.Generator)
 
 def test_constructor_validates(rng: np.random.Generator) -> None:
     S = np.linalg.qr(rng.normal(size=(4, 2)))[0]
-    ok = {"mean": np.zeros(4), "S": S, "variances": [2.0, 1.0],
-          "explained_variance_ratio": [0.6, 0.3], "names": ("a", "b", "c", "d")}
+    ok = {
+        "mean": np.zeros(4),
+        "S": S,
+        "variances": [2.0, 1.0],
+        "explained_variance_ratio": [0.6, 0.3],
+        "names": ("a", "b", "c", "d"),
+    }
     SynergyBasis(**ok)  # type: ignore[arg-type]
     cases = [
         ({"mean": np.zeros(3)}, "mean: expected shape"),

@@ -157,8 +157,13 @@ def test_inconsistent_but_checksummed_content_is_rejected(tmp_path: Path) -> Non
     # a file whose checksum is right but whose arrays do not form a basis (wrong mean length)
     from handsdvi.synergy import fileformat
 
-    arrays = {"mean": np.zeros(2), "S": np.eye(3), "variances": np.ones(3),
-              "explained_variance_ratio": np.ones(3) / 3, "names": np.array(["a", "b", "c"])}
+    arrays = {
+        "mean": np.zeros(2),
+        "S": np.eye(3),
+        "variances": np.ones(3),
+        "explained_variance_ratio": np.ones(3) / 3,
+        "names": np.array(["a", "b", "c"]),
+    }
     meta = {"format": fileformat.FORMAT_NAME, "version": 1, "space": "joint", "n_samples": 3}
     meta["checksum"] = fileformat._checksum(meta, arrays)
     p = tmp_path / "bad.npz"

@@ -386,8 +386,7 @@ class SynergyBasis:
         s = np.asarray(sigma, dtype=np.float64)
         if s.ndim not in (1, 2) or s.shape[-1] > self.n_components:
             raise DataError(
-                f"sigma: expected shape (m,) or (N, m) with m <= {self.n_components}, "
-                f"got {s.shape}"
+                f"sigma: expected shape (m,) or (N, m) with m <= {self.n_components}, got {s.shape}"
             )
         m = s.shape[-1]
         kk = m if k is None else int(k)

@@ -1,0 +1,1 @@
+"""The ``handsdvi`` command line: one module per sub-command."""

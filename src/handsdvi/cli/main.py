@@ -1,0 +1,62 @@
+"""Entry point of the ``handsdvi`` command.
+
+Every library error (:class:`~handsdvi.errors.HandsDviError`) is turned into one line on stderr
+and exit status 2; usage errors also exit with 2 (typer's convention).
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+import typer
+
+from handsdvi import __version__
+from handsdvi.cli import demo, synergies
+from handsdvi.cli.output import err_console
+from handsdvi.errors import HandsDviError, HandsDviWarning
+
+app = typer.Typer(
+    name="handsdvi",
+    help="Device-independent programming and control of robotic hands through synergies.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.add_typer(synergies.app, name="synergies")
+app.command("demo")(demo.demo)
+
+
+@app.command("version")
+def version() -> None:
+    """Print the handsdvi version."""
+    typer.echo(__version__)
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: object = None,
+    line: str | None = None,
+) -> None:
+    err_console.print(f"[yellow]warning:[/yellow] {message}", highlight=False)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the CLI; library errors exit with status 2 and one message on stderr."""
+    warnings.simplefilter("default", HandsDviWarning)
+    previous = warnings.showwarning
+    warnings.showwarning = _show_warning
+    try:
+        app(args=argv, prog_name="handsdvi", standalone_mode=True)
+    except HandsDviError as e:
+        err_console.print(f"[red]error:[/red] {e}", highlight=False, soft_wrap=True)
+        sys.exit(2)
+    finally:
+        warnings.showwarning = previous
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
