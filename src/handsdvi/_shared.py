@@ -1,7 +1,7 @@
 """Locate the project's reference folder ``../shared`` (leaf module).
 
 The reference data and hand models live beside the repository, never inside it. The folder is
-found from the ``HANDSDVI_SHARED`` environment variable, else as ``shared/`` next to the
+found from the ``HANDSDVI_SHARED`` environment variable (authoritative when set), else as ``shared/`` next to the
 repository that holds this package (an editable install), else next to the current directory.
 """
 
@@ -22,7 +22,9 @@ def shared_dir() -> Path | None:
         A directory that contains ``data/`` (and usually ``hands/`` and ``seeds/``).
     """
     env = os.environ.get("HANDSDVI_SHARED")
-    candidates = [Path(env)] if env else []
+    if env:  # an explicit setting is authoritative, even when it points at nothing
+        return Path(env) if (Path(env) / "data").is_dir() else None
+    candidates = []
     here = Path(__file__).resolve()
     # src/handsdvi/_shared.py -> repository root is parents[2]; shared sits beside it.
     if len(here.parents) > 3:

@@ -23,7 +23,12 @@ from rich.progress import Progress
 from handsdvi._shared import shared_dir
 from handsdvi.cli.output import console, print_json, variance_table
 from handsdvi.cli.plots import plot_basis
-from handsdvi.kinematics import CYBERGLOVE_JOINTS, ParadigmaticHand, cyberglove_to_paradigmatic
+from handsdvi.kinematics import (
+    CYBERGLOVE_JOINTS,
+    CYBERGLOVE_TO_PARADIGMATIC,
+    ParadigmaticHand,
+    cyberglove_to_paradigmatic,
+)
 from handsdvi.synergy import SynergyBasis
 
 FINGERS = ("thumb", "index", "middle")
@@ -145,10 +150,8 @@ def _west_hogan(wh: Path, out: Path, summary: dict[str, object], quiet: bool) ->
     table = Table(title="West & Hogan 2024, reach-and-grasp: ours vs published")
     for col in ("subject", "samples", "VAF 1 %", "VAF 1-3 %", "max |dVAF|", "min |cos| 1-3"):
         table.add_column(col, justify="right")
-    # closing the hand = flexing every MCP / PIP / DIP / IP sensor of the glove
-    glove_closing = np.array(
-        [float(n.endswith(("MCP", "PIP", "DIP", "IP"))) for n in CYBERGLOVE_JOINTS]
-    )
+    # closing in glove coordinates: the model's flexion pulled back through the signed map
+    glove_closing = CYBERGLOVE_TO_PARADIGMATIC.T @ closing_direction(ParadigmaticHand())
     errs, coss = [], []
     first: np.ndarray | None = None
     with Progress(console=console, transient=True, disable=quiet) as progress:
