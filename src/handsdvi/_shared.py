@@ -1,8 +1,9 @@
 """Locate the project's reference folder ``../shared`` (leaf module).
 
 The reference data and hand models live beside the repository, never inside it. The folder is
-found from the ``HANDSDVI_SHARED`` environment variable (authoritative when set), else as ``shared/`` next to the
-repository that holds this package (an editable install), else next to the current directory.
+found from the ``HANDSDVI_SHARED`` environment variable (authoritative when set), else as
+``shared/`` next to the repository that holds this package (an editable install), else next to
+the current directory.
 """
 
 from __future__ import annotations
