@@ -1,0 +1,7 @@
+"""Device adapters: the only place that knows hardware (masters, slaves, their backends)."""
+
+from __future__ import annotations
+
+from handsdvi.devices.base import InnerLoop, Slave
+
+__all__ = ["InnerLoop", "Slave"]
