@@ -22,10 +22,10 @@ lint: $(STAMP)
 	$(BIN)/mypy
 
 test: lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+	MPLBACKEND=Agg MUJOCO_GL=egl $(BIN)/python -m pytest -q
 
 test-all: lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q -m ''
+	MPLBACKEND=Agg MUJOCO_GL=egl $(BIN)/python -m pytest -q -m ''
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

@@ -11,27 +11,36 @@ MODEL = HandModel.from_physical(K_te=2e-4, n_s_close=0.1, n_s_open=0.1, D_close=
 K_T, J = 0.0115, 5e-6
 
 
-def _plant(tau_int: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Motor driven by a smooth current, obeying J q'' = K_t cur - tau_model - tau_int exactly."""
+def _plant(
+    tau_int: np.ndarray, dt: float, tension: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Motor obeying J q'' = K_t I - tau_model - g tau_int exactly (g: friction on tension)."""
     n = tau_int.size
     t = np.arange(n) * dt
     q = 100 * (1 - np.cos(2 * np.pi * 0.25 * t))  # motor angle (rad)
     v = np.gradient(q, dt)
     a = np.gradient(v, dt)
-    cur = (J * a + MODEL.torques(q, v) + tau_int) / K_T
+    g = np.where(v > 0, MODEL.K_close, MODEL.K_open) / MODEL.K_te if tension else 1.0
+    cur = (J * a + MODEL.torques(q, v) + g * tau_int) / K_T
     return q, v, cur
 
 
+@pytest.mark.parametrize("tension", [False, True])
 @pytest.mark.parametrize("kind", ["iir", "fir"])
-def test_observer_tracks_a_step_of_interaction_torque(kind: str) -> None:
+def test_observer_tracks_a_step_of_interaction_torque(kind: str, tension: bool) -> None:
     dt = 1e-3
     n = 4000
     tau = np.where(np.arange(n) > 1500, 3e-3, 0.0)
-    q, v, cur = _plant(tau, dt)
-    obs = InteractionTorqueObserver(K_T, J, MODEL, dt, kind=kind, cutoff=30.0, window=100)
+    q, v, cur = _plant(tau, dt, tension)
+    obs = InteractionTorqueObserver(
+        K_T, J, MODEL, dt, kind=kind, cutoff=30.0, window=100, tension_friction=tension
+    )
     est = np.array([obs.update(cur[k], q[k], v[k]) for k in range(n)])
     settle = int(5 * obs.delay / dt) + 1600
-    np.testing.assert_allclose(est[settle:], 3e-3, atol=1e-4)
+    # at a reversal of motion dry friction may take any value in its band: the observer only
+    # reports what exceeds the band there (HandModel.interaction), so skip +-0.15 s around it
+    moving = np.abs(np.arange(n) - 2000) > 150
+    np.testing.assert_allclose(est[settle:][moving[settle:]], 3e-3, atol=1e-4)
     assert np.max(np.abs(est[200:1500])) < 1e-4  # free motion: model and inertia cancelled
     # delay: the estimate crosses half the step about one delay after the step
     k_half = 1500 + int(np.argmax(est[1500:] > 1.5e-3))

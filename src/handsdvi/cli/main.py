@@ -12,7 +12,7 @@ import warnings
 import typer
 
 from handsdvi import __version__
-from handsdvi.cli import demo, synergies
+from handsdvi.cli import demo, softhand, synergies
 from handsdvi.cli.output import err_console
 from handsdvi.errors import HandsDviError, HandsDviWarning
 
@@ -24,6 +24,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 app.add_typer(synergies.app, name="synergies")
+app.add_typer(softhand.app, name="softhand")
 app.command("demo")(demo.demo)
 
 

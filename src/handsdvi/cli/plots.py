@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -69,6 +70,48 @@ def plot_basis(
         a.set_title(f"synergy {c + 1}" + ("" if np.isnan(evr) else f" ({100 * evr:.1f}%)"))
     if title:
         fig.suptitle(title)
+    with atomic_write(target) as fh:
+        fig.savefig(fh, format="png", dpi=110)
+    plt.close(fig)
+    return target
+
+
+def plot_observer(res: Any, path: str | os.PathLike[str], title: str = "") -> Path:
+    """Closure command, motor current and interaction torque (estimate vs truth) over time.
+
+    ``res`` is a :class:`handsdvi.sim.softhand_scenarios.ObserveResult`.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True, constrained_layout=True)
+    ax[0].plot(res.t, res.u, color="tab:blue")
+    ax[0].set_ylabel("closure command")
+    ax[1].plot(res.t, res.current, color="tab:gray", lw=0.6)
+    ax[1].set_ylabel("motor current (A)")
+    ax[2].plot(
+        res.t, 1e3 * res.tau_int_true, color="k", lw=1.5, label="truth (contacts, virtual work)"
+    )
+    ax[2].plot(res.t, 1e3 * res.tau_int_est, color="tab:red", lw=1.0, label="observer estimate")
+    ax[2].fill_between(
+        res.t,
+        0,
+        1,
+        where=res.contact_true,
+        color="tab:green",
+        alpha=0.12,
+        transform=ax[2].get_xaxis_transform(),
+        label="contact",
+    )
+    ax[2].set_ylabel("tau_int (mN m, motor side)")
+    ax[2].set_xlabel("time (s)")
+    ax[2].legend(loc="upper right")
+    fig.suptitle(title or f"{res.scenario}: NRMSE {100 * res.nrmse_contact:.1f} %")
     with atomic_write(target) as fh:
         fig.savefig(fh, format="png", dpi=110)
     plt.close(fig)

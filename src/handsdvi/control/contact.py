@@ -83,9 +83,9 @@ def estimate_grasp_stiffness(
     q_dot: ArrayLike | None = None,
     tau_range: tuple[float, float] = (0.2, 0.9),
 ) -> StiffnessEstimate:
-    """Fit ``tau_int = k (q - q_c) + c`` over the first closing squeeze after contact onset.
+    """Fit ``tau_int = k (q - q_c) + c`` over the squeeze (the longest run of contact).
 
-    Only samples after the first onset, while the hand is closing (``q_dot > 0`` if given) and
+    Only samples of that run, while the hand is closing (``q_dot > 0`` if given) and
     while ``tau_int`` lies between the fractions ``tau_range`` of its maximum in that squeeze,
     are used: the lower bound skips the onset transient, the upper bound the saturation of the
     motor current.
@@ -117,11 +117,13 @@ def estimate_grasp_stiffness(
         raise DataError(
             f"q, tau_int, contact: expected equal lengths, got {qa.shape}, {ta.shape}, {ca.shape}"
         )
-    on = np.flatnonzero(ca)
-    if on.size == 0:
+    if not ca.any():
         raise DataError("no contact in the record: the hand never touched the object")
-    start = int(on[0])
-    end = start + int(np.argmin(ca[start:])) if not ca[start:].all() else qa.size
+    # the longest run of contact is the squeeze (short runs are touches or noise)
+    edges = np.flatnonzero(np.diff(np.r_[0, ca.astype(np.int8), 0]))
+    starts, ends = edges[::2], edges[1::2]
+    longest = int(np.argmax(ends - starts))
+    start, end = int(starts[longest]), int(ends[longest])
     sl = slice(start, end)
     mask = np.ones(end - start, dtype=bool)
     if q_dot is not None:

@@ -118,6 +118,38 @@ class HandModel:
         w = 0.5 * (1.0 + q_dot / self.v_blend)
         return w * close + (1.0 - w) * open_
 
+    def interaction(
+        self, tau_dist: float, q: float, q_dot: float, tension_friction: bool = True
+    ) -> float:
+        """The interaction torque that explains a total disturbance ``tau_dist`` (hot path).
+
+        Moving (``|q_dot| >= v_blend``), the branch of the direction of motion applies:
+        ``tau_int = tau_dist - tau_model``, divided by the branch's tension gain
+        ``K_branch / K_te`` (``1 + n_s1`` closing, ``1 - n_s2`` opening) when
+        ``tension_friction``: the Coulomb friction grows with the tendon tension (seed 004
+        eq. 3), and an interaction raises that tension like the elasticity does.
+
+        Near standstill (stiction, and every reversal of motion) dry friction can take any
+        value between its two branches. A disturbance inside that band is explained by
+        friction alone (``tau_int = 0``); only what exceeds the band is interaction. This
+        removes the spurious estimate a single blended branch gives at each reversal.
+        """
+        dq = q - self.q_o
+        close = self.K_close * dq + self.D_close * q_dot
+        open_ = self.K_open * dq + self.D_open * q_dot
+        kte = self.K_te
+        g_close = self.K_close / kte if tension_friction and kte > 0.0 else 1.0
+        g_open = self.K_open / kte if tension_friction and kte > 0.0 else 1.0
+        if q_dot >= self.v_blend:
+            return (tau_dist - close) / g_close
+        if q_dot <= -self.v_blend:
+            return (tau_dist - open_) / g_open
+        if tau_dist > close:
+            return (tau_dist - close) / g_close
+        if tau_dist < open_:
+            return (tau_dist - open_) / g_open
+        return 0.0
+
     def torques(self, q: ArrayLike, q_dot: ArrayLike) -> np.ndarray:
         """Vectorised :meth:`torque` on arrays of equal shape."""
         qa = np.asarray(q, dtype=np.float64)
@@ -157,6 +189,7 @@ def identify_hand_model(
     tau: ArrayLike,
     q_o: float = 0.0,
     v_min: float | None = None,
+    lowpass_pole: float | None = None,
 ) -> Identification:
     """Identify the two branches of the hand model by least squares (seed 002 eq. 12).
 
@@ -174,6 +207,12 @@ def identify_hand_model(
         Motor angle at rest (rad).
     v_min : float, optional
         Standstill threshold (rad/s); default 20 % of the median ``|q_dot|``.
+    lowpass_pole : float, optional
+        When ``tau`` comes out of a first-order low-pass ``y_k = a y_{k-1} + (1 - a) u_k``
+        (the observer of seed 004 eq. 5), its pole ``a``. The regressors are then filtered by
+        the same low-pass before the fit, so that the filter's delay does not leak into the
+        coefficients (during a ramp the lag ``K q_dot / lambda`` is of the size of the viscous
+        term ``D q_dot`` itself).
 
     Returns
     -------
@@ -193,15 +232,27 @@ def identify_hand_model(
     if not all(np.all(np.isfinite(a)) for a in arrays):
         raise DataError("q, q_dot, tau: expected finite values (drop NaN/Inf samples first)")
     thr = 0.2 * float(np.median(np.abs(va))) if v_min is None else float(v_min)
+    Xq, Xv = qa - q_o, va
+    if lowpass_pole is not None:
+        from scipy.signal import lfilter
+
+        a = float(lowpass_pole)
+        if not 0.0 <= a < 1.0:
+            raise DataError(f"lowpass_pole: expected 0 <= a < 1, got {lowpass_pole}")
+        Xq = lfilter([1.0 - a], [1.0, -a], Xq, zi=[a * Xq[0]])[0]
+        Xv = lfilter([1.0 - a], [1.0, -a], Xv, zi=[a * Xv[0]])[0]
     fits: list[tuple[np.ndarray, int, float]] = []
-    for name, mask in (("closing", va > thr), ("opening", va < -thr)):
+    for name, mask in (
+        ("closing", (va > thr) & (Xv > thr)),
+        ("opening", (va < -thr) & (Xv < -thr)),
+    ):
         n = int(mask.sum())
         if n < 10:
             raise DataError(
                 f"{name} branch: need at least 10 moving samples (|q_dot| > {thr:.3g} rad/s), "
                 f"got {n}; record both a closing and an opening sweep"
             )
-        Phi = np.column_stack([qa[mask] - q_o, va[mask]])
+        Phi = np.column_stack([Xq[mask], Xv[mask]])
         theta, *_ = np.linalg.lstsq(Phi, ta[mask], rcond=None)
         resid = ta[mask] - Phi @ theta
         fits.append((theta, n, float(np.sqrt(np.mean(resid**2)))))

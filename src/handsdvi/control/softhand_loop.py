@@ -38,8 +38,8 @@ class SoftHandMotorLoop:
         Current limit (A).
     dt : float
         Loop period (s).
-    kp, ki : float
-        PI gains (A/rad, A/(rad s)), motor side.
+    kp, ki, kd : float
+        PI gains (A/rad, A/(rad s)) and velocity damping (A s/rad), motor side.
     filter : {"iir", "fir"}
         Observer low-pass form.
     contact_on : float
@@ -56,20 +56,23 @@ class SoftHandMotorLoop:
         J_n: float,
         i_max: float,
         dt: float = 1e-3,
-        kp: float = 0.5,
-        ki: float = 2.0,
+        kp: float = 0.05,
+        ki: float = 0.5,
+        kd: float = 3e-3,
         filter: FilterKind = "iir",
         cutoff: float = 30.0,
         window: int = 100,
         contact_on: float = 2e-3,
         q_max: float = math.inf,
+        q_ref_min: float = 0.0,
     ) -> None:
         self.model, self.K_tn = model, float(K_tn)
-        self.pi = PIPositionController(kp, ki, dt, i_max)
+        self.pi = PIPositionController(kp, ki, dt, i_max, kd)
         self.observer = InteractionTorqueObserver(K_tn, J_n, model, dt, filter, cutoff, window)
         self.supervisor = SafetySupervisor(dt, i_max)
         self.contact = ContactDetector(contact_on, 0.5 * contact_on)
         self.q_lo, self.q_hi = -0.5 * q_max, 1.5 * q_max
+        self.q_ref_min = float(q_ref_min)
         self.kp_override: float | None = None
         self.tau_int = 0.0
         self.i_dist = 0.0
@@ -96,5 +99,6 @@ class SoftHandMotorLoop:
             return sup.filter(0.0)
         self.tau_int = self.observer.update(current, q, q_dot)
         self.contact.update(self.tau_int)
-        self.i_dist = self.observer.tau_model / self.K_tn
-        return sup.filter(self.pi.update(q_ref, q, self.i_dist, self.kp_override))
+        self.i_dist = self.model.torque(q, q_dot) / self.K_tn
+        q_ref = max(q_ref, self.q_ref_min)  # never drive the motor into its open end stop
+        return sup.filter(self.pi.update(q_ref, q, self.i_dist, self.kp_override, q_dot))

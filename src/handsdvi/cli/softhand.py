@@ -1,0 +1,107 @@
+"""``handsdvi softhand``: the simulated SoftHand's observer, identification and classification."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from handsdvi.cli.output import console, print_json
+from handsdvi.errors import DataError
+
+app = typer.Typer(
+    help="The simulated Pisa/IIT SoftHand: observer, identification, stiffness.",
+    no_args_is_help=True,
+)
+
+OBSERVE_SCENARIOS = ("sine-soft-ball", "no-object", "soft-object", "stiff-object")
+
+
+@app.command("observe")
+def observe(
+    scenario: Annotated[str, typer.Option(help="|".join(OBSERVE_SCENARIOS))] = "sine-soft-ball",
+    filter: Annotated[str, typer.Option(help="Observer low-pass: iir | fir.")] = "iir",
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+    plot: Annotated[Path | None, typer.Option(help="Plot estimate vs truth (PNG).")] = None,
+) -> None:
+    """Run a scenario and compare the interaction torque observer with the simulator's truth."""
+    from handsdvi.sim.softhand_scenarios import run_observe
+
+    if scenario not in OBSERVE_SCENARIOS:
+        raise DataError(f"--scenario: expected one of {OBSERVE_SCENARIOS}, got {scenario!r}")
+    if filter not in ("iir", "fir"):
+        raise DataError(f"--filter: expected iir or fir, got {filter!r}")
+    res = run_observe(scenario, filter, progress=not json)  # type: ignore[arg-type]
+    if plot is not None:
+        from handsdvi.cli.plots import plot_observer
+
+        plot_observer(res, plot, title=f"SoftHand {scenario}, {filter.upper()} observer")
+    if json:
+        print_json(res.as_json())
+        return
+    console.print(
+        f"scenario {scenario}, {filter.upper()} observer: NRMSE in contact "
+        f"{100 * res.nrmse_contact:.2f} % of the peak true torque, free-motion peak "
+        f"{100 * res.free_motion_peak_ratio:.2f} % of the contact peak "
+        f"({res.t.size} steps of {1000 * res.dt:.0f} ms)"
+    )
+
+
+@app.command("identify")
+def identify(
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+) -> None:
+    """Identify the hand disturbance model from quasi-static sweeps; compare with the truth."""
+    from handsdvi.sim.softhand_scenarios import run_identification
+
+    res = run_identification(progress=not json)
+    if json:
+        print_json(res)
+        return
+    from rich.table import Table
+
+    t = Table(title="SoftHand hand model (motor side): identified vs simulator truth")
+    for c in ("parameter", "identified", "true", "error %"):
+        t.add_column(c, justify="right")
+    ident: dict[str, Any] = res["identified"]
+    true: dict[str, Any] = res["true"]
+    for k in ident:
+        err = 100 * abs(ident[k] - true[k]) / abs(true[k]) if true[k] else float("nan")
+        t.add_row(k, f"{ident[k]:.4g}", f"{true[k]:.4g}", f"{err:.2f}")
+    console.print(t)
+
+
+@app.command("classify")
+def classify(
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+) -> None:
+    """Squeeze objects of graded stiffness; tell stiff from compliant from tau_int vs travel."""
+    from handsdvi.sim.softhand_scenarios import run_classify
+
+    rows = run_classify(progress=not json)
+    if json:
+        print_json({"objects": rows})
+        return
+    from rich.table import Table
+
+    t = Table(title="Grasped-object stiffness from the interaction torque observer")
+    for c in (
+        "object",
+        "k_object N/m",
+        "stiffness_est",
+        "stiffness_true",
+        "label_est",
+        "label_true",
+    ):
+        t.add_column(c, justify="right")
+    for r in rows:
+        t.add_row(
+            r["name"],
+            f"{r['object_stiffness']:.4g}",
+            f"{r['stiffness_est']:.4g}",
+            f"{r['stiffness_true']:.4g}",
+            r["label_est"],
+            r["label_true"],
+        )
+    console.print(t)

@@ -1,0 +1,48 @@
+"""Simulated devices: the Pisa/IIT SoftHand mechanics in MuJoCo, and objects to grasp.
+
+Importing this package does not import MuJoCo; building a :class:`SoftHandSim` does (and raises
+:class:`~handsdvi.errors.ModelError` with an install hint when it is missing).
+"""
+
+from __future__ import annotations
+
+from handsdvi.sim.objects import (
+    OBJECT_PRESETS,
+    ObjectKind,
+    ObjectSpec,
+    contact_solref,
+    preset,
+    stiffness_series,
+)
+from handsdvi.sim.softhand_model import (
+    CLOSURE_POSTURE,
+    DEFAULT_JOINT_STIFFNESS,
+    HAND_JOINT_NAMES,
+    HAND_Z0,
+    JOINT_TYPES,
+    TIMESTEP,
+    SoftHandParams,
+    palm_to_world,
+    softhand_mjcf,
+)
+from handsdvi.sim.softhand_sim import CAMERAS, SoftHandSim
+
+__all__ = [
+    "CAMERAS",
+    "CLOSURE_POSTURE",
+    "DEFAULT_JOINT_STIFFNESS",
+    "HAND_JOINT_NAMES",
+    "HAND_Z0",
+    "JOINT_TYPES",
+    "OBJECT_PRESETS",
+    "TIMESTEP",
+    "ObjectKind",
+    "ObjectSpec",
+    "SoftHandParams",
+    "SoftHandSim",
+    "contact_solref",
+    "palm_to_world",
+    "preset",
+    "softhand_mjcf",
+    "stiffness_series",
+]
