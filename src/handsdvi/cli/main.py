@@ -12,7 +12,7 @@ import warnings
 import typer
 
 from handsdvi import __version__
-from handsdvi.cli import demo, softhand, synergies
+from handsdvi.cli import demo, grasp, softhand, synergies
 from handsdvi.cli.output import err_console
 from handsdvi.errors import HandsDviError, HandsDviWarning
 
@@ -25,6 +25,7 @@ app = typer.Typer(
 )
 app.add_typer(synergies.app, name="synergies")
 app.add_typer(softhand.app, name="softhand")
+app.add_typer(grasp.app, name="grasp")
 app.command("demo")(demo.demo)
 
 

@@ -82,6 +82,7 @@ def estimate_grasp_stiffness(
     contact: ArrayLike,
     q_dot: ArrayLike | None = None,
     tau_range: tuple[float, float] = (0.2, 0.9),
+    q_max: float = np.inf,
 ) -> StiffnessEstimate:
     """Fit ``tau_int = k (q - q_c) + c`` over the squeeze (the longest run of contact).
 
@@ -100,6 +101,10 @@ def estimate_grasp_stiffness(
         Motor velocity (rad/s).
     tau_range : (float, float)
         Fractions of the squeeze's peak torque bounding the fitted samples.
+    q_max : float
+        Largest motor angle used (rad): beyond the range where the hand model was identified
+        (near full closure free fingers reach their joint limits) the estimate is not an
+        interaction any more.
 
     Returns
     -------
@@ -129,7 +134,7 @@ def estimate_grasp_stiffness(
     if q_dot is not None:
         mask &= np.asarray(q_dot, dtype=np.float64).reshape(-1)[sl] > 0
     peak = float(np.max(ta[sl]))
-    mask &= (ta[sl] >= tau_range[0] * peak) & (ta[sl] <= tau_range[1] * peak)
+    mask &= (ta[sl] >= tau_range[0] * peak) & (ta[sl] <= tau_range[1] * peak) & (qa[sl] < q_max)
     n = int(mask.sum())
     if n < 5:
         raise DataError(f"squeeze too short to fit a stiffness: {n} usable samples (need 5)")

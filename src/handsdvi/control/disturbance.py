@@ -119,7 +119,13 @@ class HandModel:
         return w * close + (1.0 - w) * open_
 
     def interaction(
-        self, tau_dist: float, q: float, q_dot: float, tension_friction: bool = True
+        self,
+        tau_dist: float,
+        q: float,
+        q_dot: float,
+        tension_friction: bool = True,
+        q_dot_now: float | None = None,
+        previous: float = 0.0,
     ) -> float:
         """The interaction torque that explains a total disturbance ``tau_dist`` (hot path).
 
@@ -130,9 +136,16 @@ class HandModel:
         eq. 3), and an interaction raises that tension like the elasticity does.
 
         Near standstill (stiction, and every reversal of motion) dry friction can take any
-        value between its two branches. A disturbance inside that band is explained by
-        friction alone (``tau_int = 0``); only what exceeds the band is interaction. This
-        removes the spurious estimate a single blended branch gives at each reversal.
+        value between its two branches, so the disturbance only bounds the interaction:
+        ``(tau_dist - close) / g_close <= tau_int <= (tau_dist - open) / g_open``. The estimate
+        is then the ``previous`` one projected onto that interval: a free hand stays at zero
+        (no spurious peak at reversals), a grasp keeps its torque through the stick phase of a
+        reversal, and only a disturbance outside the band moves the estimate.
+
+        An observer passes low-passed ``q`` and ``q_dot`` (delayed like ``tau_dist``) and the
+        current velocity estimate ``q_dot_now``: the motor counts as moving only when both
+        agree; a motor that has just stopped is in the friction band at once, even while the
+        low-passed velocity still says it moves.
         """
         dq = q - self.q_o
         close = self.K_close * dq + self.D_close * q_dot
@@ -140,15 +153,16 @@ class HandModel:
         kte = self.K_te
         g_close = self.K_close / kte if tension_friction and kte > 0.0 else 1.0
         g_open = self.K_open / kte if tension_friction and kte > 0.0 else 1.0
-        if q_dot >= self.v_blend:
+        now = q_dot if q_dot_now is None else q_dot_now
+        if q_dot >= self.v_blend and now >= self.v_blend:
             return (tau_dist - close) / g_close
-        if q_dot <= -self.v_blend:
+        if q_dot <= -self.v_blend and now <= -self.v_blend:
             return (tau_dist - open_) / g_open
-        if tau_dist > close:
-            return (tau_dist - close) / g_close
-        if tau_dist < open_:
-            return (tau_dist - open_) / g_open
-        return 0.0
+        lo = (tau_dist - close) / g_close
+        hi = (tau_dist - open_) / g_open
+        if lo > hi:  # q below q_o: the branches swap
+            lo, hi = hi, lo
+        return min(max(previous, lo), hi)
 
     def torques(self, q: ArrayLike, q_dot: ArrayLike) -> np.ndarray:
         """Vectorised :meth:`torque` on arrays of equal shape."""
@@ -190,6 +204,7 @@ def identify_hand_model(
     q_o: float = 0.0,
     v_min: float | None = None,
     lowpass_pole: float | None = None,
+    q_range: tuple[float, float] | None = None,
 ) -> Identification:
     """Identify the two branches of the hand model by least squares (seed 002 eq. 12).
 
@@ -213,6 +228,10 @@ def identify_hand_model(
         the same low-pass before the fit, so that the filter's delay does not leak into the
         coefficients (during a ramp the lag ``K q_dot / lambda`` is of the size of the viscous
         term ``D q_dot`` itself).
+    q_range : (float, float), optional
+        Use only samples with ``q_range[0] < q < q_range[1]`` (rad): the linear model of eq. 4
+        holds away from the open end (slack tendon, open-side stops) and from full closure
+        (joint limits), and samples there would bias the intercept, i.e. ``D``.
 
     Returns
     -------
@@ -241,10 +260,13 @@ def identify_hand_model(
             raise DataError(f"lowpass_pole: expected 0 <= a < 1, got {lowpass_pole}")
         Xq = lfilter([1.0 - a], [1.0, -a], Xq, zi=[a * Xq[0]])[0]
         Xv = lfilter([1.0 - a], [1.0, -a], Xv, zi=[a * Xv[0]])[0]
+    inside = np.ones(qa.size, dtype=bool)
+    if q_range is not None:
+        inside = (Xq + q_o > q_range[0]) & (Xq + q_o < q_range[1])
     fits: list[tuple[np.ndarray, int, float]] = []
     for name, mask in (
-        ("closing", (va > thr) & (Xv > thr)),
-        ("opening", (va < -thr) & (Xv < -thr)),
+        ("closing", (va > thr) & (Xv > thr) & inside),
+        ("opening", (va < -thr) & (Xv < -thr) & inside),
     ):
         n = int(mask.sum())
         if n < 10:

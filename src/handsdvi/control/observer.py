@@ -171,7 +171,7 @@ class InteractionTorqueObserver:
             dist = self._sum / W - self.J_n * (q_dot - v_old) / (W * self.dt)
             qf, vf = self._sum_q / W, self._sum_v / W
         self.tau_model = self.model.torque(qf, vf)
-        est = self.model.interaction(dist, qf, vf, self.tension_friction)
+        est = self.model.interaction(dist, qf, vf, self.tension_friction, q_dot, self.tau_int)
         self.tau_dist = dist
         self.tau_int = est
         return est

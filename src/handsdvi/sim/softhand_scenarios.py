@@ -51,7 +51,11 @@ __all__ = [
 
 DT = 1e-3
 OBSERVER_CUTOFF = 30.0  # rad/s: IIR delay 33 ms, close to the FIR window of 100 ms (delay 50 ms)
-V_BLEND = 5.0  # rad/s (motor side): friction branches blended over the velocity estimate's noise
+SQUEEZE_RANGE = (0.3, 0.6)  # fraction of the peak torque: the early squeeze, before free fingers
+# reach their limits (adaptive synergy: blocked fingers make the others close further)
+IDENTIFIED_RANGE = (0.1, 0.85)  # closure range where the hand is linear and the model is fitted
+SINE_PERIOD = 6.0  # s, one closure of seed 004 Fig. 3 (the paper gives no period)
+V_BLEND = 8.0  # rad/s (motor side): friction branches blended over the velocity estimate's noise
 SCENARIOS = ("sine-soft-ball", "no-object", "soft-object", "stiff-object")
 Scenario = Literal["sine-soft-ball", "no-object", "soft-object", "stiff-object"]
 
@@ -226,8 +230,13 @@ def run_identification(
     rec = _run(rig, closure, T, progress=progress, label="identification sweeps")
     keep = rec["t"] > 0.5
     a = math.exp(-OBSERVER_CUTOFF * DT)
+    q_closed = rig.slave.q_closed
     ident = identify_hand_model(
-        rec["q"][keep], rec["q_dot"][keep], rec["tau_int_est"][keep], lowpass_pole=a
+        rec["q"][keep],
+        rec["q_dot"][keep],
+        rec["tau_int_est"][keep],
+        lowpass_pole=a,
+        q_range=(IDENTIFIED_RANGE[0] * q_closed, IDENTIFIED_RANGE[1] * q_closed),
     )
     tp = rig.sim.true_params()
     true = HandModel.from_physical(tp["K_te"], tp["n_s_close"], tp["n_s_open"], tp["D"], tp["D"])
@@ -319,7 +328,7 @@ def run_observe(
         rig = make_rig(obj, model, filter)
         home = np.asarray(obj.center, dtype=np.float64)
         away = home + np.array([0.0, 0.0, 1.0])
-        period, n = 4.0, 4
+        period, n = SINE_PERIOD, 4
         state = {"present": True}
 
         def place(k: int, t: float) -> None:
@@ -402,11 +411,19 @@ def run_classify(progress: bool = False) -> list[dict[str, Any]]:
     def squeeze(spec: ObjectSpec) -> tuple[float, float]:
         rig = make_rig(spec, model)
         rec = _run(rig, lambda t: min(0.2 * t, 1.0), 6.0, None, progress, f"squeeze {spec.name}")
+        q_max = IDENTIFIED_RANGE[1] * rig.slave.q_closed
         est = estimate_grasp_stiffness(
-            rec["q"], rec["tau_int_est"], rec["contact_est"] > 0.5, q_dot=rec["q_dot"]
+            rec["q"],
+            rec["tau_int_est"],
+            rec["contact_est"] > 0.5,
+            q_dot=rec["q_dot"],
+            q_max=q_max,
+            tau_range=SQUEEZE_RANGE,
         )
         true = rec["tau_int_true"]
-        tru = estimate_grasp_stiffness(rec["q_true"], true, true > 0.05 * true.max())
+        tru = estimate_grasp_stiffness(
+            rec["q_true"], true, true > 0.05 * true.max(), q_max=q_max, tau_range=SQUEEZE_RANGE
+        )
         return est.stiffness, tru.stiffness
 
     series = stiffness_series()

@@ -1,0 +1,310 @@
+"""``handsdvi grasp``: grasp analysis with soft synergies (seed 000, slides 13-23).
+
+``handsdvi grasp analyze --hand paradigmatic --grasp cherry --sweep`` engages the paradigmatic
+hand's synergies one by one and prints, per count, whether the grasp is force-closure and the
+optimal contact-force cost. ``--grasp`` takes ``cherry``, ``ashtray`` or a grasp file (JSON, or
+YAML when PyYAML is installed; format in :mod:`handsdvi.grasp.files`); ``--hand`` takes
+``paradigmatic`` or a hand file.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+from rich.table import Table
+
+from handsdvi._atomic import atomic_write
+from handsdvi.cli.output import console, print_json
+from handsdvi.errors import DataError, HandsDviWarning
+from handsdvi.grasp import (
+    Grasp,
+    GraspResult,
+    analyze_grasp,
+    ashtray_grasp,
+    cherry_grasp,
+    fallback_synergies,
+    internal_force_basis,
+    is_force_closure,
+    paradigmatic_synergies,
+    synergy_matrix,
+    synergy_sweep,
+)
+from handsdvi.grasp.files import grasp_to_dict, load_grasp, load_hand
+from handsdvi.kinematics import ParadigmaticHand
+from handsdvi.synergy import SynergyBasis
+
+app = typer.Typer(
+    help="Grasp analysis with soft synergies: force closure and optimal contact forces.",
+    no_args_is_help=True,
+)
+
+BUILTIN_GRASPS = ("cherry", "ashtray")
+
+
+@app.callback()
+def _group() -> None:
+    """Grasp analysis with soft synergies: force closure and optimal contact forces."""
+
+
+METHODS = ("auto", "socp", "qp", "lp")
+
+
+def _hand(option: str) -> ParadigmaticHand:
+    if option == "paradigmatic":
+        return ParadigmaticHand()
+    if option.lower() == "softhand":
+        raise DataError(
+            "--hand softhand is not supported yet; use --hand paradigmatic or a hand file "
+            '({"model": "paradigmatic", "hand_length": 0.19}).'
+        )
+    p = Path(option)
+    if not p.is_file():
+        raise DataError(
+            f"--hand: expected 'paradigmatic' or the path of a hand file, got {option!r} (no such "
+            "file)."
+        )
+    return load_hand(p)
+
+
+def _grasp(option: str, hand: ParadigmaticHand) -> tuple[Grasp, str | None]:
+    if option == "cherry":
+        return cherry_grasp(hand=hand), None
+    if option == "ashtray":
+        return ashtray_grasp(hand=hand), None
+    p = Path(option)
+    if not p.is_file():
+        raise DataError(
+            f"--grasp: expected one of {BUILTIN_GRASPS} or the path of a grasp file, got "
+            f"{option!r} (no such file)."
+        )
+    return load_grasp(p, hand)
+
+
+def _basis(option: str | None, from_file: str | None) -> tuple[SynergyBasis, str]:
+    choice = option or from_file or "syngrasp"
+    if choice == "syngrasp":
+        basis, source = paradigmatic_synergies()
+        if source != "syngrasp":
+            warnings.warn(
+                "../shared not found: using the built-in synthetic synergy basis (set "
+                "HANDSDVI_SHARED for SynGrasp's Santello synergies)",
+                HandsDviWarning,
+                stacklevel=2,
+            )
+        return basis, source
+    if choice == "fallback":
+        return fallback_synergies(), "fallback (synthetic orthonormal basis)"
+    p = Path(choice)
+    if not p.is_file():
+        raise DataError(
+            f"--basis: expected 'syngrasp', 'fallback' or a basis file (.npz), got {choice!r}."
+        )
+    return SynergyBasis.load(p), str(p)
+
+
+def _result_json(r: GraspResult) -> dict[str, Any]:
+    return {
+        "n_synergies": r.n_synergies,
+        "force_closure": bool(r.force_closure),
+        "cost": r.cost if math.isfinite(r.cost) else None,
+        "contact_forces": r.contact_forces,
+        "controllable_dim": r.controllable_dim,
+        "status": r.status,
+        "solver": r.solver,
+    }
+
+
+@app.command("analyze")
+def analyze(
+    hand: Annotated[
+        str, typer.Option(help="'paradigmatic' or a hand file (JSON/YAML).")
+    ] = "paradigmatic",
+    grasp: Annotated[
+        str, typer.Option(help="'cherry', 'ashtray' or a grasp file (JSON/YAML).")
+    ] = "cherry",
+    synergies: Annotated[
+        int | None, typer.Option(help="Engage the first N synergies (default: all).")
+    ] = None,
+    sweep: Annotated[
+        bool, typer.Option("--sweep", help="Engage 1, 2, ... k synergies in turn.")
+    ] = False,
+    kc: Annotated[float, typer.Option(help="Contact stiffness (N/m).")] = 1000.0,
+    kq: Annotated[float, typer.Option(help="Joint stiffness (N m/rad).")] = 1.0,
+    basis: Annotated[
+        str | None,
+        typer.Option(help="'syngrasp' (default), 'fallback' or a synergy basis file (.npz)."),
+    ] = None,
+    method: Annotated[str, typer.Option(help="auto | socp | qp | lp")] = "auto",
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+    plot: Annotated[
+        Path | None, typer.Option(help="Draw the hand, forces, cones and costs (PNG).")
+    ] = None,
+) -> None:
+    """Force closure and optimal contact forces of a grasp with the first synergies engaged."""
+    if synergies is not None and sweep:
+        raise DataError("--synergies and --sweep exclude each other; give one of them.")
+    if method not in METHODS:
+        raise DataError(f"--method: expected one of {METHODS}, got {method!r}.")
+    h = _hand(hand)
+    g, syn_file = _grasp(grasp, h)
+    b, source = _basis(basis, syn_file)
+    S = synergy_matrix(b, h)
+    k = S.shape[1]
+    if synergies is not None and not 1 <= synergies <= k:
+        raise DataError(f"--synergies: expected 1..{k} (the basis has {k}), got {synergies}.")
+    if sweep:
+        counts: tuple[int, ...] = tuple(range(1, k + 1))
+    else:
+        counts = (k if synergies is None else synergies,)
+    sw = synergy_sweep(
+        g,
+        S,
+        counts,
+        stiffness=((kc, kq),),
+        method=method,  # type: ignore[arg-type]
+    )
+    results = list(sw.results[0])
+    if plot is not None:
+        plot_grasp(g, results, plot, title=f"{g.name}: kc {kc:g} N/m, kq {kq:g} N m/rad")
+    if json:
+        print_json(
+            {
+                "grasp": g.name,
+                "hand": {
+                    "model": "paradigmatic",
+                    "hand_length": h.hand_length,
+                    "variant": h.variant,
+                },
+                "synergy_source": source,
+                "kc": kc,
+                "kq": kq,
+                "method": method,
+                "G": g.G,
+                "contacts": grasp_to_dict(g)["contacts"],
+                "object": grasp_to_dict(g)["object"],
+                "external_wrench": g.wrench,
+                "normal_min": g.normal_min,
+                "results": [_result_json(r) for r in results],
+            }
+        )
+        return
+    fc = is_force_closure(g.contacts, g.center)
+    n_int = internal_force_basis(g.G).shape[1]
+    console.print(
+        f"[bold]{g.name}[/bold]: {len(g.contacts)} contacts, G {g.G.shape[0]}x{g.G.shape[1]} "
+        f"rank {g.G.shape[1] - n_int}, {n_int} internal-force directions; classical force "
+        f"closure: {'yes' if fc.force_closure else 'no'}. Synergies: {source}; kc {kc:g} N/m, "
+        f"kq {kq:g} N m/rad."
+    )
+    indep = analyze_grasp(g, None, kc=kc, kq=kq, method=method)  # type: ignore[arg-type]
+    t = Table(title="grasp force optimisation (cost = ||contact forces||_2)")
+    for col in ("synergies", "force closure", "cost (N)", "dim E", "status"):
+        t.add_column(col, justify="right")
+    for r in [*results, indep]:
+        label = "independent" if r.n_synergies == 0 else str(r.n_synergies)
+        cost = f"{r.cost:.4g}" if math.isfinite(r.cost) else "-"
+        t.add_row(
+            label, "yes" if r.force_closure else "no", cost, str(r.controllable_dim), r.status
+        )
+    console.print(t)
+    if plot is not None:
+        console.print(f"plot written to {plot}")
+
+
+def plot_grasp(
+    grasp: Grasp, results: list[GraspResult], path: Path, title: str = "", scale: float = 0.02
+) -> Path:
+    """Draw the hand, the contact forces and friction cones (3-D) and cost vs synergies.
+
+    Parameters
+    ----------
+    grasp : Grasp
+    results : list of GraspResult
+        One per analysed synergy count; the forces drawn are those of the last force-closure one.
+    path : Path
+        Destination PNG; its directory must exist.
+    title : str, optional
+    scale : float, optional
+        Arrow length (m) of the largest contact force.
+
+    Returns
+    -------
+    Path
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    fig = plt.figure(figsize=(12, 5.5), constrained_layout=True)
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    frames = grasp.hand.segment_frames(grasp.q)
+    for finger, W in frames.items():
+        pts = W[:, :3, 3]
+        if finger != "thumb":  # draw the metacarpal from the CMC line
+            pts = np.vstack([[grasp.hand.hand_length * 0.072, pts[0, 1], 0.0], pts])
+        ax.plot(*pts.T, "-o", color="0.35", lw=3, ms=3)
+    radius = grasp.object_radius
+    if math.isfinite(radius):
+        u, v = np.mgrid[0 : 2 * np.pi : 24j, 0 : np.pi : 12j]
+        c = grasp.center
+        ax.plot_wireframe(
+            c[0] + radius * np.cos(u) * np.sin(v), c[1] + radius * np.sin(u) * np.sin(v),
+            c[2] + radius * np.cos(v), color="tab:red", alpha=0.25, lw=0.5,
+        )  # fmt: skip
+    else:
+        ax.scatter(*grasp.center, color="tab:red", s=30)
+    ok = [r for r in results if r.force_closure]
+    shown = ok[-1] if ok else None
+    fmax = float(np.nanmax(np.linalg.norm(shown.contact_forces, axis=1))) if shown else 1.0
+    for i, ct in enumerate(grasp.contacts):
+        p, n, R = ct.point, ct.normal, ct.frame
+        h = 0.6 * scale
+        rad = h * ct.mu
+        th = np.linspace(0, 2 * np.pi, 25)
+        rim = p - h * n + rad * (np.outer(np.cos(th), R[:, 0]) + np.outer(np.sin(th), R[:, 1]))
+        ax.plot(*rim.T, color="tab:blue", lw=0.6)
+        for j in range(0, 25, 6):
+            ax.plot(*np.vstack([p, rim[j]]).T, color="tab:blue", lw=0.5)
+        if shown is not None:
+            f = shown.contact_forces[i] / max(fmax, 1e-12) * scale
+            ax.quiver(*(p - f), *f, color="tab:green", lw=1.5, arrow_length_ratio=0.25)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_title(
+        "hand, friction cones, contact forces"
+        + (f" ({shown.n_synergies} synergies)" if shown else " (not force-closure)")
+    )
+    allp = np.vstack([np.vstack([W[:, :3, 3] for W in frames.values()]), grasp.center[None]])
+    mid, span = allp.mean(axis=0), float(np.ptp(allp, axis=0).max()) / 2
+    ax.set_xlim(mid[0] - span, mid[0] + span)
+    ax.set_ylim(mid[1] - span, mid[1] + span)
+    ax.set_zlim(mid[2] - span, mid[2] + span)
+    ax2 = fig.add_subplot(1, 2, 2)
+    ns = np.array([r.n_synergies for r in results])
+    cost = np.array([r.cost if r.force_closure else np.nan for r in results])
+    ax2.plot(ns, cost, "o-", color="tab:blue", label="force-closure")
+    bad = ~np.isfinite(cost)
+    if bad.any():
+        ybad = np.nanmin(cost) if np.isfinite(cost).any() else 0.0
+        ax2.plot(ns[bad], np.full(bad.sum(), ybad), "x", color="tab:red", label="not force-closure")
+    ax2.set_xlabel("number of synergies engaged")
+    ax2.set_ylabel("cost ||f||_2 (N)")
+    ax2.set_xticks(ns)
+    ax2.legend()
+    ax2.set_title("cost vs synergies")
+    if title:
+        fig.suptitle(title)
+    with atomic_write(target) as fh:
+        fig.savefig(fh, format="png", dpi=100)
+    plt.close(fig)
+    return target
