@@ -4,7 +4,18 @@ import importlib
 
 import pytest
 
-PACKAGES = ["handsdvi", "handsdvi.synergy", "handsdvi.kinematics", "handsdvi.io", "handsdvi.errors"]
+PACKAGES = [
+    "handsdvi",
+    "handsdvi.synergy",
+    "handsdvi.kinematics",
+    "handsdvi.io",
+    "handsdvi.errors",
+    "handsdvi.control",
+    "handsdvi.devices",
+    "handsdvi.devices.softhand",
+    "handsdvi.sim",
+    "handsdvi.grasp",
+]
 
 
 @pytest.mark.parametrize("name", PACKAGES)

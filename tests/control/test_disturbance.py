@@ -20,7 +20,7 @@ def test_model_branches_follow_seed_004_eq_3_4() -> None:
     assert np.max(np.abs(np.diff(t))) < jump / 5
     np.testing.assert_allclose(t[[0, -1]], [m.torque(q, -1.0), m.torque(q, 1.0)])
     assert m.K_te == pytest.approx(2e-4 * 1.05)
-    with pytest.raises(DataError, match="K_te: expected a positive"):
+    with pytest.raises(DataError, match="K_te: expected a value > 0"):
         HandModel.from_physical(-1.0, 0.1, 0.1, 0.0, 0.0)
     with pytest.raises(DataError, match="finite"):
         HandModel(np.nan, 0, 0, 0)

@@ -4,21 +4,37 @@ from __future__ import annotations
 
 from handsdvi.control.contact import ContactDetector, StiffnessEstimate, estimate_grasp_stiffness
 from handsdvi.control.disturbance import HandModel, Identification, identify_hand_model
+from handsdvi.control.emg import EMGNormaliser, EMGPipeline, OnlineEMGEnvelope
 from handsdvi.control.observer import InteractionTorqueObserver
 from handsdvi.control.pi import PIPositionController
 from handsdvi.control.safety import SafetyState, SafetySupervisor
 from handsdvi.control.softhand_loop import SoftHandMotorLoop
+from handsdvi.control.teleimpedance import (
+    ControllerMode,
+    TeleimpedanceModel,
+    VariableStiffnessController,
+    VibrotactileMap,
+    identify_teleimpedance,
+)
 
 __all__ = [
     "ContactDetector",
+    "ControllerMode",
+    "EMGNormaliser",
+    "EMGPipeline",
     "HandModel",
     "Identification",
     "InteractionTorqueObserver",
+    "OnlineEMGEnvelope",
     "PIPositionController",
     "SafetyState",
     "SafetySupervisor",
     "SoftHandMotorLoop",
     "StiffnessEstimate",
+    "TeleimpedanceModel",
+    "VariableStiffnessController",
+    "VibrotactileMap",
     "estimate_grasp_stiffness",
     "identify_hand_model",
+    "identify_teleimpedance",
 ]

@@ -28,27 +28,16 @@ two branches linearly for ``|q_dot| < v_blend``, which keeps the feed-forward co
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 
 __all__ = ["HandModel", "Identification", "identify_hand_model"]
-
-
-def _finite(name: str, value: float, positive: bool = False, nonneg: bool = False) -> float:
-    v = float(value)
-    if not math.isfinite(v):
-        raise DataError(f"{name}: expected a finite number, got {value!r}")
-    if positive and v <= 0:
-        raise DataError(f"{name}: expected a positive value, got {v}")
-    if nonneg and v < 0:
-        raise DataError(f"{name}: expected a non-negative value, got {v}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -77,8 +66,8 @@ class HandModel:
 
     def __post_init__(self) -> None:
         for name in ("K_close", "K_open", "D_close", "D_open", "q_o"):
-            _finite(name, getattr(self, name))
-        _finite("v_blend", self.v_blend, positive=True)
+            check_float(name, getattr(self, name))
+        check_float("v_blend", self.v_blend, positive=True)
 
     @classmethod
     def from_physical(
@@ -91,9 +80,9 @@ class HandModel:
         q_o: float = 0.0,
     ) -> HandModel:
         """Build from tendon stiffness ``K_te`` and Coulomb coefficients (seed 004 eq. 3)."""
-        _finite("K_te", K_te, positive=True)
+        check_float("K_te", K_te, positive=True)
         for name, v in (("n_s_close", n_s_close), ("n_s_open", n_s_open)):
-            _finite(name, v, nonneg=True)
+            check_float(name, v, nonnegative=True)
         return cls((1 + n_s_close) * K_te, (1 - n_s_open) * K_te, D_close, D_open, q_o)
 
     @property

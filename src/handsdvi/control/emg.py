@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
 
+from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 
 __all__ = [
@@ -75,16 +76,6 @@ DEFAULT_FS = 2000.0
 """EMG sampling rate of seed 004 §VI (Hz)."""
 
 Stage = Literal["band", "envelope"]
-
-
-def _finite_float(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise DataError(f"{name}: expected a real number, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise DataError(f"{name}: expected a finite number, got {value!r}")
-    return v
 
 
 def _as_signal(x: ArrayLike, name: str) -> NDArray[np.float64]:
@@ -170,9 +161,9 @@ class EMGPipeline:
         envelope_cutoff: float = 3.0,
         envelope_order: int = 2,
     ) -> None:
-        fs = _finite_float("fs", fs)
-        lo, hi = (_finite_float("band[0]", band[0]), _finite_float("band[1]", band[1]))
-        fc = _finite_float("envelope_cutoff", envelope_cutoff)
+        fs = check_float("fs", fs)
+        lo, hi = (check_float("band[0]", band[0]), check_float("band[1]", band[1]))
+        fc = check_float("envelope_cutoff", envelope_cutoff)
         if fs <= 0:
             raise DataError(f"fs: expected a positive sampling rate (Hz), got {fs}")
         if not 0 < lo < hi:
@@ -416,7 +407,7 @@ class EMGPipeline:
 
 
 def _check_duration(n: int, fs: float, min_duration_s: float) -> None:
-    d = _finite_float("min_duration_s", min_duration_s)
+    d = check_float("min_duration_s", min_duration_s)
     if d < 0:
         raise DataError(f"min_duration_s: expected a non-negative duration (s), got {d}")
     need = math.ceil(d * fs - 1e-9)
@@ -491,10 +482,10 @@ class EMGNormaliser:
             percentile, or a flat channel.
         """
         env = np.atleast_2d(_as_signal(envelope, "envelope"))
-        fs = _finite_float("fs", fs)
+        fs = check_float("fs", fs)
         if fs <= 0:
             raise DataError(f"fs: expected a positive sampling rate (Hz), got {fs}")
-        p = _finite_float("percentile", percentile)
+        p = check_float("percentile", percentile)
         if not 0 < p <= 100:
             raise DataError(f"percentile: expected a value in (0, 100], got {p}")
         _check_duration(env.shape[-1], fs, min_duration_s)

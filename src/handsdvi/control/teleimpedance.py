@@ -65,6 +65,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 
+from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 
 __all__ = [
@@ -97,16 +98,6 @@ K_MIN_DEFAULT = COMPLIANT_STIFFNESS
 """Default lowest teleimpedance gain (N m/rad): not given by the seed, see the module docstring."""
 GEAR_RATIO = 84.0
 """SoftHand gearbox reduction (seed 004 §II, footnote 1)."""
-
-
-def _float(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise DataError(f"{name}: expected a real number, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise DataError(f"{name}: expected a finite number, got {value!r}")
-    return v
 
 
 def _array(name: str, x: ArrayLike) -> NDArray[np.float64]:
@@ -148,7 +139,7 @@ def modified_tanh(x: ArrayLike, a: float, b: float) -> float | NDArray[np.float6
     DataError
         Non-finite input or gains.
     """
-    a_, b_ = _float("a", a), _float("b", b)
+    a_, b_ = check_float("a", a), check_float("b", b)
     return _out(a_ * np.tanh(0.5 * b_ * _array("x", x)))
 
 
@@ -279,7 +270,7 @@ class TeleimpedanceModel:
 
     def __post_init__(self) -> None:
         for name in ("a_q", "b_q", "a_k", "b_k"):
-            _float(name, getattr(self, name))
+            check_float(name, getattr(self, name))
 
     @overload
     def q_s(self, fds: float, edc: float) -> float: ...
@@ -547,8 +538,8 @@ class VariableStiffnessController:
             raise DataError(
                 f"mode: expected one of {[m.value for m in ControllerMode]}, got {mode!r}"
             ) from exc
-        k_min, k_max = _float("K_min", K_min), _float("K_max", K_max)
-        d, s = _float("damping", damping), _float("stiffness_scale", stiffness_scale)
+        k_min, k_max = check_float("K_min", K_min), check_float("K_max", K_max)
+        d, s = check_float("damping", damping), check_float("stiffness_scale", stiffness_scale)
         if k_min < 0:
             raise DataError(f"K_min: expected a non-negative stiffness (N m/rad), got {k_min}")
         if k_max <= 0:
@@ -715,7 +706,7 @@ class VariableStiffnessController:
         DataError
             As :meth:`torque`, or a non-positive ``K_tn``.
         """
-        kt = _float("K_tn", K_tn)
+        kt = check_float("K_tn", K_tn)
         if kt <= 0:
             raise DataError(f"K_tn: expected a positive torque constant (N m/A), got {kt}")
         tau = np.asarray(self.torque(q_ref, q, q_dot, K_s), dtype=np.float64)
@@ -751,8 +742,12 @@ class VibrotactileMap:
     def __init__(
         self, tau_max: float, v_min: float, v_max: float, *, deadband: float = 0.0
     ) -> None:
-        t, lo, hi = _float("tau_max", tau_max), _float("v_min", v_min), _float("v_max", v_max)
-        db = _float("deadband", deadband)
+        t, lo, hi = (
+            check_float("tau_max", tau_max),
+            check_float("v_min", v_min),
+            check_float("v_max", v_max),
+        )
+        db = check_float("deadband", deadband)
         if t <= 0:
             raise DataError(f"tau_max: expected a positive torque (N m), got {t}")
         if lo >= hi:

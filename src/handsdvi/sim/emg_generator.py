@@ -60,6 +60,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
 
+from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 
 __all__ = [
@@ -84,18 +85,8 @@ Seed = int | np.random.Generator | None
 TrialKind = Literal["open_close", "cocontraction", "max_cocontraction"]
 
 
-def _float(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise DataError(f"{name}: expected a real number, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise DataError(f"{name}: expected a finite number, got {value!r}")
-    return v
-
-
 def _check_fs(fs: float, band: tuple[float, float] = (20.0, 450.0)) -> float:
-    f = _float("fs", fs)
+    f = check_float("fs", fs)
     if f <= 2 * band[1]:
         raise DataError(
             f"fs: expected a sampling rate above 2 x {band[1]:g} Hz, got {f:g} Hz; "
@@ -162,13 +153,13 @@ class SyntheticSubject:
 
     def __post_init__(self) -> None:
         for name in ("a_q", "b_q", "a_k", "b_k", "jitter_bandwidth"):
-            if _float(name, getattr(self, name)) <= 0:
+            if check_float(name, getattr(self, name)) <= 0:
                 raise DataError(f"{name}: expected a positive value, got {getattr(self, name)}")
         for name in ("noise_rms", "gain_drift", "closure_jitter", "sum_jitter"):
-            if _float(name, getattr(self, name)) < 0:
+            if check_float(name, getattr(self, name)) < 0:
                 raise DataError(f"{name}: expected a non-negative value, got {getattr(self, name)}")
         for name in ("q_open", "q_closed"):
-            if not abs(_float(name, getattr(self, name))) < self.a_q:
+            if not abs(check_float(name, getattr(self, name))) < self.a_q:
                 raise DataError(
                     f"{name}: expected a posture inside (-a_q, a_q) = (-{self.a_q}, {self.a_q}), "
                     f"got {getattr(self, name)}"
@@ -177,13 +168,15 @@ class SyntheticSubject:
             raise DataError(
                 f"q_open, q_closed: expected q_open < q_closed, got {self.q_open}, {self.q_closed}"
             )
-        if not 0 <= _float("tone", self.tone) < 1:
+        if not 0 <= check_float("tone", self.tone) < 1:
             raise DataError(f"tone: expected a co-activation in [0, 1), got {self.tone}")
-        if len(self.amplitude) != 2 or any(_float("amplitude", a) <= 0 for a in self.amplitude):
+        if len(self.amplitude) != 2 or any(
+            check_float("amplitude", a) <= 0 for a in self.amplitude
+        ):
             raise DataError(
                 f"amplitude: expected two positive RMS values (V), got {self.amplitude}"
             )
-        lo, hi = (_float("lag_s", v) for v in self.lag_s)
+        lo, hi = (check_float("lag_s", v) for v in self.lag_s)
         if not 0 <= lo <= hi:
             raise DataError(f"lag_s: expected 0 <= low <= high (s), got {self.lag_s}")
 
@@ -313,7 +306,7 @@ def band_limited_noise(
     DataError
         Bad sizes, rate or band.
     """
-    lo, hi = _float("band[0]", band[0]), _float("band[1]", band[1])
+    lo, hi = check_float("band[0]", band[0]), check_float("band[1]", band[1])
     if not 0 < lo < hi:
         raise DataError(f"band: expected 0 < low < high (Hz), got {band}")
     f = _check_fs(fs, (lo, hi))
@@ -374,7 +367,7 @@ def synthesise_emg(
         raise DataError(
             f"amplitude, gain: expected {a.shape[0]} values each, got {amp.shape}, {g.shape}"
         )
-    sigma = _float("noise_rms", noise_rms)
+    sigma = check_float("noise_rms", noise_rms)
     rng = _rng(seed)
     n = band_limited_noise(a.shape[1], fs, n_channels=a.shape[0], seed=rng)
     w = rng.standard_normal(a.shape)
@@ -414,9 +407,13 @@ def closure_profile(
     DataError
         Negative durations, ``move_s == 0`` or ``peak`` outside ``(0, 1]``.
     """
-    f = _float("fs", fs)
-    r, m, h = _float("rest_s", rest_s), _float("move_s", move_s), _float("hold_s", hold_s)
-    p = _float("peak", peak)
+    f = check_float("fs", fs)
+    r, m, h = (
+        check_float("rest_s", rest_s),
+        check_float("move_s", move_s),
+        check_float("hold_s", hold_s),
+    )
+    p = check_float("peak", peak)
     if f <= 0 or r < 0 or m <= 0 or h < 0 or not 0 < p <= 1:
         raise DataError(
             f"closure_profile: expected fs > 0, rest_s >= 0, move_s > 0, hold_s >= 0 and "
@@ -575,13 +572,13 @@ def cocontraction_trials(
     """
     subj = SyntheticSubject() if subject is None else subject
     f = _check_fs(fs)
-    lv = [_float("levels", v) for v in levels]
+    lv = [check_float("levels", v) for v in levels]
     if not lv or any(not 0 < v < 1 for v in lv) or trials_per_level < 1:
         raise DataError(
             f"levels, trials_per_level: expected levels in (0, 1) and at least one trial each, "
             f"got {list(levels)}, {trials_per_level}"
         )
-    d, g = _float("duration_s", duration_s), _float("grasp_closure", grasp_closure)
+    d, g = check_float("duration_s", duration_s), check_float("grasp_closure", grasp_closure)
     if d < 1.5 or not 0 <= g <= 1:
         raise DataError(
             f"duration_s, grasp_closure: expected >= 1.5 s and a closure in [0, 1], got {d}, {g}"
@@ -651,7 +648,7 @@ def max_cocontraction_recording(
     """
     subj = SyntheticSubject() if subject is None else subject
     f = _check_fs(fs)
-    d, r = _float("duration_s", duration_s), _float("ramp_s", ramp_s)
+    d, r = check_float("duration_s", duration_s), check_float("ramp_s", ramp_s)
     if d <= 0 or not 0 <= r <= d / 2:
         raise DataError(f"duration_s, ramp_s: expected d > 0 and 0 <= ramp <= d/2, got {d}, {r}")
     rng = _rng(seed)
