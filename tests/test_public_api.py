@@ -13,6 +13,7 @@ PACKAGES = [
     "handsdvi.control",
     "handsdvi.devices",
     "handsdvi.devices.softhand",
+    "handsdvi.devices.masters",
     "handsdvi.sim",
     "handsdvi.grasp",
 ]

@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from handsdvi.devices.base import InnerLoop, Slave
+from handsdvi.devices.base import InnerLoop, Master, Slave
 
-__all__ = ["InnerLoop", "Slave"]
+__all__ = ["InnerLoop", "Master", "Slave"]

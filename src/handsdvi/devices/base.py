@@ -8,9 +8,14 @@ interfaces; a new hand or exoskeleton is a new adapter, and nothing above this l
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
-__all__ = ["InnerLoop", "Slave"]
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike, NDArray
+
+    from handsdvi.devices.masters.base import MasterMeasurement, RenderResult
+
+__all__ = ["InnerLoop", "Master", "Slave"]
 
 
 class InnerLoop(Protocol):
@@ -43,3 +48,62 @@ class Slave(ABC):
     @abstractmethod
     def step(self) -> None:
         """Advance the device (and its inner loop) by one control period."""
+
+
+# --- the master interface (appended; its value types live in handsdvi.devices.masters.base and
+# are imported for type checking only, so that this module still imports nothing of ours)
+
+
+class Master(ABC):
+    """A hand exoskeleton (haptic master) seen from above the device line.
+
+    A master has ``n`` joints spread over ``m`` fingers (thumb, index, middle, ...), all sensed
+    by encoders, some of them actuated. Above the line it offers the fingertip positions
+    ``X`` (3m,), stacked finger by finger in the master's *operator frame*, their Jacobian, and
+    the rendering of desired fingertip forces ``F`` (3m,) into actuated joint torques
+    ``tau = J_a^T F`` (``J_a`` the Jacobian with its unactuated columns zeroed), saturated to
+    the device's torque limits (../shared/DESIGN.md, the bilateral step).
+
+    The shared implementation (kinematics from one serial chain per finger, encoder input,
+    rendering) is :class:`handsdvi.devices.masters.base.ExoskeletonMaster`; a device adapter
+    (HGlove, HEXOTRAC) adds its geometry and what happens to the torques below the line.
+    """
+
+    @property
+    @abstractmethod
+    def finger_names(self) -> tuple[str, ...]:
+        """The ``m`` fingers, in the stacking order of ``X`` and ``F`` (thumb first)."""
+
+    @property
+    @abstractmethod
+    def n_joints(self) -> int:
+        """Number of joints ``n`` (all sensed), finger by finger."""
+
+    @property
+    @abstractmethod
+    def actuated(self) -> NDArray:
+        """Mask of the actuated joints, shape (n,), bool, read-only."""
+
+    @abstractmethod
+    def read(self) -> MasterMeasurement:
+        """The latest encoder angles (n,) (rad) and fingertip positions (3m,) (m)."""
+
+    @abstractmethod
+    def fingertips(self, q: ArrayLike) -> NDArray:
+        """Fingertip positions (3m,) (m, operator frame) at joint angles ``q`` (n,) (rad)."""
+
+    @abstractmethod
+    def jacobian(self, q: ArrayLike) -> NDArray:
+        """Fingertip position Jacobian (3m, n) (m/rad) at ``q`` (n,) (rad), all joints."""
+
+    @abstractmethod
+    def render(self, F: ArrayLike, q: ArrayLike) -> RenderResult:
+        """Command the torques rendering fingertip forces ``F`` (3m,) (N) at posture ``q``.
+
+        Returns the saturated actuated torques (n,) (N m, zero on unactuated joints), the
+        force actually felt at the fingertips (3m,) (N) and whether saturation occurred.
+        """
+
+    @abstractmethod
+    def step(self) -> None:
+        """Advance the device (its torque loop, if any) by one control period."""
