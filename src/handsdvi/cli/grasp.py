@@ -308,3 +308,119 @@ def plot_grasp(
         fig.savefig(fh, format="png", dpi=100)
     plt.close(fig)
     return target
+
+
+def _plot_tendon_histories(result: Any, path: Path) -> Path:
+    """Draw the tension histories and the normal forces of a tendon task (PNG, atomic)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True, constrained_layout=True)
+    for j, name in enumerate(result.routing.tendon_names):
+        ax.plot(result.phase, result.tensions[:, j], lw=1.4, label=name)
+    finite = result.tensions[np.isfinite(result.tensions)]
+    top = float(finite.max()) if finite.size else result.limits.tension_max
+    for v in (result.limits.tension_min, result.limits.tension_max):
+        if v <= 1.2 * top:  # the bounds within the plotted range
+            ax.axhline(v, color="0.4", ls=":", lw=1)
+    bad = ~result.feasible
+    if bad.any():
+        ax.plot(
+            result.phase[bad], np.zeros(int(bad.sum())), "x", color="tab:red", label="infeasible"
+        )
+    ax.set_ylabel("tension (N)")
+    ax.set_title(f"{result.name}: tendon tensions ({result.routing.name})")
+    ax.legend(ncol=4, fontsize=7)
+    for i, finger in enumerate(("thumb", "index", "middle")):
+        ax2.plot(result.phase, result.normal_forces[:, i], label=finger)
+    ax2.axhline(result.limits.normal_min, color="0.4", ls=":", lw=1)
+    ax2.set_xlabel("phase (time / period)")
+    ax2.set_ylabel("normal force (N)")
+    ax2.legend(fontsize=8)
+    with atomic_write(path) as fh:
+        fig.savefig(fh, format="png", dpi=100)
+    plt.close(fig)
+    return path
+
+
+@app.command("tendons")
+def tendons(
+    trajectory: Annotated[str, typer.Option(help="ellipse | rotate")] = "ellipse",
+    routing: Annotated[
+        str, typer.Option(help="biomorphic10 (default) | determinate9 | slides8")
+    ] = "biomorphic10",
+    steps: Annotated[int, typer.Option(help="Number of steps of the task.")] = 100,
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+    plot: Annotated[Path | None, typer.Option(help="Draw the tension histories (PNG).")] = None,
+) -> None:
+    """Tendon tensions of the biomorphic hand carrying a ball along a task (slides 25-33)."""
+    from handsdvi.grasp.tendons import TRAJECTORIES, run_tendon_task, tendon_routing
+
+    if trajectory not in TRAJECTORIES:
+        raise DataError(f"--trajectory: expected one of {TRAJECTORIES}, got {trajectory!r}.")
+    if plot is not None and not Path(plot).parent.is_dir():
+        raise DataError(f"--plot: directory {Path(plot).parent} does not exist; create it first")
+    r = run_tendon_task(trajectory, routing=tendon_routing(routing), n_steps=steps)
+    if plot is not None:
+        _plot_tendon_histories(r, Path(plot))
+    if json:
+        lim = r.limits
+        print_json(
+            {
+                "trajectory": r.name,
+                "routing": r.routing.name,
+                "tendon_names": list(r.routing.tendon_names),
+                "n_tendons": r.routing.n_tendons,
+                "n_steps": r.n_steps,
+                "times": r.times,
+                "phase": r.phase,
+                "tensions": r.tensions,
+                "min_tension": r.min_tension,
+                "max_tension": r.max_tension,
+                "feasible": [bool(v) for v in r.feasible],
+                "all_feasible": r.all_feasible,
+                "status": list(r.status),
+                "max_cone_violation": r.max_cone_violation,
+                "equilibrium_residual": r.equilibrium_residual,
+                "centers": r.centers,
+                "joint_angles": r.joint_angles,
+                "contact_forces": r.contact_forces,
+                "normal_forces": r.normal_forces,
+                "limits": {
+                    "mu": lim.mu,
+                    "normal_min": lim.normal_min,
+                    "normal_max": lim.normal_max,
+                    "tension_min": lim.tension_min,
+                    "tension_max": lim.tension_max,
+                },
+                "seconds_per_step": r.seconds_per_step,
+            }
+        )
+        return
+    n_ok = int(r.feasible.sum())
+    console.print(
+        f"[bold]{r.name}[/bold] with routing {r.routing.name} ({r.routing.n_tendons} tendons): "
+        f"{n_ok}/{r.n_steps} steps feasible; tensions {r.min_tension:.3g} .. "
+        f"{r.max_tension:.3g} N (bounds {r.limits.tension_min:g} .. {r.limits.tension_max:g} N); "
+        f"max cone violation {r.max_cone_violation:.2g} N; equilibrium residual "
+        f"{r.equilibrium_residual:.2g}; {1000 * r.seconds_per_step:.2f} ms/step."
+    )
+    t = Table(title="tendon tensions over the task (N)")
+    for col in ("tendon", "min", "mean", "max"):
+        t.add_column(col, justify="right")
+    for j, name in enumerate(r.routing.tendon_names):
+        col = r.tensions[r.feasible, j]
+        if col.size:
+            t.add_row(name, f"{col.min():.3f}", f"{col.mean():.3f}", f"{col.max():.3f}")
+        else:
+            t.add_row(name, "-", "-", "-")
+    console.print(t)
+    if n_ok < r.n_steps:
+        console.print(
+            f"[red]{r.n_steps - n_ok} steps infeasible[/red] (statuses: "
+            f"{', '.join(sorted(set(s for s in r.status if s != 'solved')))})."
+        )
+    if plot is not None:
+        console.print(f"plot written to {plot}")
