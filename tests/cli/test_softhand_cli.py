@@ -62,3 +62,19 @@ def test_observe_plot_and_bad_options(tmp_path: object) -> None:
     assert png.read_bytes()[:4] == b"\x89PNG"
     r = run("observe", "--filter", "kalman")
     assert r.returncode == 2 and "--filter" in r.stderr
+
+
+def test_teleimpedance_json_contract() -> None:
+    r = run("teleimpedance", "--scenario", "mug", "--mode", "compliant", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["lifted"] is False and doc["slip"] is True
+    assert doc["peak_interaction_torque"] > 0
+
+
+@pytest.mark.parametrize(
+    "args", [("--scenario", "cup"), ("--mode", "floppy")], ids=["scenario", "mode"]
+)
+def test_teleimpedance_bad_options_exit_2(args: tuple[str, str]) -> None:
+    r = run("teleimpedance", *args)
+    assert r.returncode == 2 and args[0] in r.stderr and not r.stdout

@@ -1,4 +1,4 @@
-"""``handsdvi softhand``: the simulated SoftHand's observer, identification and classification."""
+"""``handsdvi softhand``: the simulated SoftHand (observer, identification, stiffness, mug)."""
 
 from __future__ import annotations
 
@@ -105,3 +105,34 @@ def classify(
             r["label_true"],
         )
     console.print(t)
+
+
+@app.command("teleimpedance")
+def teleimpedance(
+    scenario: Annotated[str, typer.Option(help="mug (seed 004 Fig. 5).")] = "mug",
+    mode: Annotated[str, typer.Option(help="stiff | compliant | teleimpedance.")] = "teleimpedance",
+    seed: Annotated[int, typer.Option(help="Seed of sensor noise and synthetic EMG.")] = 0,
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+    plot: Annotated[Path | None, typer.Option(help="Plot heights, torque, gain (PNG).")] = None,
+) -> None:
+    """Grasp and lift a heavy, low-friction mug under a fixed or EMG-driven stiffness."""
+    from handsdvi.sim.softhand_teleimpedance import MODES, plot_mug, run_mug
+
+    if scenario != "mug":
+        raise DataError(f"--scenario: expected mug, got {scenario!r}")
+    if mode not in MODES:
+        raise DataError(f"--mode: expected one of {MODES}, got {mode!r}")
+    res = run_mug(mode, progress=not json, seed=seed)  # type: ignore[arg-type]
+    if plot is not None:
+        plot_mug(res, plot)
+    if json:
+        print_json(res.as_json())
+        return
+    outcome = "lifted" if res.lifted else "NOT lifted"
+    console.print(
+        f"mug, {mode}: {outcome}, slip {'yes' if res.slip else 'no'} "
+        f"({100 * res.slip_distance:.2f} cm), peak interaction torque "
+        f"{1000 * res.peak_interaction_torque:.2f} mN m (squeeze "
+        f"{1000 * res.squeeze_interaction_torque:.2f} mN m), gain at lift "
+        f"{res.stiffness_at_lift:.1f}"
+    )

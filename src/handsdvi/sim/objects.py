@@ -75,6 +75,10 @@ RIGID_SOLREF: tuple[float, float] = (0.002, 1.0)
 
 _CLEARANCE = 0.002
 
+_MUG_FULL_RADIUS = 0.035
+_MUG_FULL_HALF_HEIGHT = 0.045
+_MUG_FULL_X = 0.085
+
 
 def object_default_position(spec: ObjectSpec) -> tuple[float, float, float]:
     """Default centre of an object in the palm frame (m): resting just above the palm.
@@ -215,12 +219,29 @@ OBJECT_PRESETS: Mapping[str, ObjectSpec] = MappingProxyType(
         "mug": ObjectSpec(
             "cylinder", (0.04, 0.06), fixed=False, mass=0.35, friction=0.3, name="mug"
         ),
+        "mug-full": ObjectSpec(
+            "cylinder",
+            (_MUG_FULL_RADIUS, _MUG_FULL_HALF_HEIGHT),
+            position=(
+                _MUG_FULL_X,
+                _MUG_FULL_HALF_HEIGHT - HAND_Z0 + 0.0005,  # standing on the floor
+                PALM_SURFACE_Z + _MUG_FULL_RADIUS + _CLEARANCE,
+            ),
+            fixed=False,
+            mass=0.5,
+            friction=0.5,
+            name="mug-full",
+        ),
     }
 )
 """Named objects: ``ball-8cm`` (rigid sphere, 8 cm diameter), ``cylinder`` (rigid, 6 cm
 diameter, 12 cm long), ``soft-ball`` (8 cm sphere, 400 N/m per contact), ``box`` (rigid,
 6 x 8 x 6 cm), ``mug`` (free cylinder, 8 cm diameter, 12 cm tall, 0.35 kg, friction 0.3,
-standing on the floor)."""
+standing on the floor), ``mug-full`` (the heavy, low-friction mug of the seed 004 Fig. 5 lift,
+:mod:`handsdvi.sim.softhand_teleimpedance`: a handle-less free cylinder 7 cm in diameter and
+9 cm tall, 0.5 kg (a mug with coffee), friction 0.5 (glazed ceramic), standing on the floor
+2 mm in front of the palm with its axis 8.5 cm distal of the wrist, just short of the MCP
+joints; that module's docstring explains the size and the place)."""
 
 
 def preset(name: str) -> ObjectSpec:

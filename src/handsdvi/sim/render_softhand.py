@@ -3,8 +3,10 @@
 Each picture is the hand after a 1 s ramp of the output torque to 2 N m and 1 s of holding it:
 closed on nothing (``softhand_free.png``), on the rigid 8 cm ball (``softhand_ball.png``), on the
 rigid 6 cm cylinder (``softhand_cylinder.png``) and on the soft 8 cm ball
-(``softhand_soft_ball.png``). Run ``python -m handsdvi.sim.render_softhand [OUT_DIR]``
-(default ``docs/images``); on a machine without a display it uses ``MUJOCO_GL=egl``.
+(``softhand_soft_ball.png``); ``softhand_mug.png`` is the seed 004 Fig. 5 mug held at the end of
+its lift in Stiff mode (:func:`handsdvi.sim.softhand_teleimpedance.run_mug`). Run ``python -m
+handsdvi.sim.render_softhand [OUT_DIR]`` (default ``docs/images``); on a machine without a display
+it uses ``MUJOCO_GL=egl``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from handsdvi.sim.softhand_sim import SoftHandSim
 
-__all__ = ["PICTURES", "close_on", "main"]
+__all__ = ["MUG_PICTURE", "PICTURES", "close_on", "main", "mug_lifted"]
 
 PICTURES: dict[str, str | None] = {
     "softhand_free.png": None,
@@ -27,6 +29,8 @@ PICTURES: dict[str, str | None] = {
     "softhand_soft_ball.png": "soft-ball",
 }
 """File name -> object preset (None: no object)."""
+
+MUG_PICTURE = "softhand_mug.png"
 
 
 def close_on(
@@ -61,10 +65,24 @@ def close_on(
     return sim
 
 
+def mug_lifted(path: str | os.PathLike[str], width: int = 640, height: int = 480) -> Path:
+    """Run the Stiff mug lift and render its last step to ``path`` (PNG)."""
+    from handsdvi.sim.softhand_teleimpedance import N_STEPS, run_mug
+
+    target = Path(path)
+
+    def grab(k: int, sim: SoftHandSim) -> None:
+        if k == N_STEPS - 1:
+            sim.render(target, width=width, height=height, camera="lifted")
+
+    run_mug("stiff", on_step=grab)
+    return target
+
+
 def main(
     out_dir: str | os.PathLike[str] = "docs/images", width: int = 640, height: int = 480
 ) -> list[Path]:
-    """Render the four SoftHand pictures into ``out_dir``.
+    """Render the five SoftHand pictures into ``out_dir``.
 
     Parameters
     ----------
@@ -86,6 +104,7 @@ def main(
     for fname, name in PICTURES.items():
         sim = close_on(name)
         written.append(sim.render(out / fname, width=width, height=height, camera="palm"))
+    written.append(mug_lifted(out / MUG_PICTURE, width, height))
     return written
 
 

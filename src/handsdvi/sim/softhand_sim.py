@@ -80,10 +80,12 @@ CAMERAS: Mapping[str, tuple[tuple[float, float, float], float, float, float]] = 
     "front": ((0.11, -0.01, 0.055), 0.30, 90.0, -10.0),
     "side": ((0.11, 0.0, 0.055), 0.30, 180.0, -15.0),
     "top": ((0.11, -0.01, 0.05), 0.30, 90.0, -80.0),
+    "lifted": ((0.10, -0.01, 0.12), 0.45, 60.0, -12.0),
 }
 """Camera presets for :meth:`SoftHandSim.render`: ``(lookat (world, m), distance (m),
 azimuth (deg), elevation (deg))``. The palm faces world ``-y``; ``"palm"`` looks at it from the
-front, slightly from the little-finger side and above."""
+front, slightly from the little-finger side and above; ``"lifted"`` is the same view, higher and
+farther, framing the hand and the floor after a 10 cm lift."""
 
 
 class SoftHandSim:
