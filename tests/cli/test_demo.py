@@ -18,7 +18,7 @@ def run_demo(out: Path, shared: str | None) -> dict[str, object]:
     if shared is not None:
         env["HANDSDVI_SHARED"] = shared
     r = subprocess.run(
-        [sys.executable, "-m", "handsdvi", "demo", "--out", str(out), "--json"],
+        [sys.executable, "-m", "handsdvi", "synergies", "demo", "--out", str(out), "--json"],
         capture_output=True,
         text=True,
         env=env,

@@ -117,6 +117,10 @@ def test_brygo_direction_is_fixed_whatever_the_closure(cal: Calibration) -> None
         dirs.append(F / np.linalg.norm(F))
     for d in dirs[1:]:
         assert abs(float(d @ dirs[0])) == pytest.approx(1.0, abs=1e-12)
+    # the rendered force is the reaction: it resists the operator's closing
+    X = _closing(hand, np.array([0.5]))[0]
+    closing_dir = _closing(hand, np.array([0.51]))[0] - X
+    assert float(port.force(0.01, 0.5) @ closing_dir) < 0
 
 
 def test_impedance_opposes_closure_and_guides_back_to_pc1(cal: Calibration) -> None:

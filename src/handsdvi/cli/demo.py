@@ -1,4 +1,4 @@
-"""``handsdvi demo``: the synergy demo (the main job until tele-operation exists).
+"""``handsdvi synergies demo``: the synergy demo (synergies from real recordings).
 
 With the reference data of ``../shared`` it
 1. fits the reach-and-grasp synergies of the 7 West & Hogan subjects and checks them against

@@ -12,7 +12,7 @@ import warnings
 import typer
 
 from handsdvi import __version__
-from handsdvi.cli import demo, grasp, softhand, synergies
+from handsdvi.cli import demo, grasp, main_job, softhand, synergies, teleop
 from handsdvi.cli.output import err_console
 from handsdvi.errors import HandsDviError, HandsDviWarning
 
@@ -26,7 +26,10 @@ app = typer.Typer(
 app.add_typer(synergies.app, name="synergies")
 app.add_typer(softhand.app, name="softhand")
 app.add_typer(grasp.app, name="grasp")
-app.command("demo")(demo.demo)
+synergies.app.command("demo")(demo.demo)
+app.command("demo")(main_job.demo)
+app.command("calibrate")(teleop.calibrate)
+app.command("teleop")(teleop.teleop)
 
 
 @app.command("version")

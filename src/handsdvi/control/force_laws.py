@@ -6,9 +6,12 @@ Each law maps the master's synergy pose ``sigma_m``, its closure ``u_m``, the sl
 defining the class registers it (:func:`make_law`, the CLI's ``--law``), so a new law needs no
 change outside its own module.
 
-* ``brygo`` (seed 001 eq. 6-9; seed 002 eq. 5): ``z = [k tau_int, 0, ..., 0]``. ``F`` then
+* ``brygo`` (seed 001 eq. 6-9; seed 002 eq. 5): ``z = [-k tau_int, 0, ..., 0]``. ``F`` then
   has a fixed direction, the first column of ``S_x^-T``, whatever the hand's closure (the
-  shortcoming seed 002 §II-B1 points out).
+  shortcoming seed 002 §II-B1 points out). The sign: seed 001 writes ``z_1 = tau_int``, the
+  grasping effort along the first synergy; ``F`` here is the force the device applies *on* the
+  operator's fingertips, its reaction, so that a squeezing slave (``tau_int > 0``) resists the
+  operator's closing (``sigma_1`` grows on closing) like the impedance law does.
 * ``impedance`` (seed 002 eq. 6-8): ``z = z_int + z_pos`` with the hand-pose tracking term
   ``z_pos = k_v (sigma_s - sigma_m)``, ``sigma_s = db[u_s]``, and the interaction term
   ``z_int = k_int tau_int (sigma_v - sigma_m) / |sigma_v - sigma_m|``,
@@ -79,7 +82,7 @@ def make_law(name: str, calibration: Calibration, **params: float) -> ForceLaw:
 
 
 class BrygoLaw(ForceLaw):
-    """``z = [k tau_int, 0, ..., 0]`` (seed 001 eq. 6-9).
+    """``z = [-k tau_int, 0, ..., 0]`` (seed 001 eq. 6-9; the sign: module docstring).
 
     Parameters
     ----------
@@ -99,7 +102,7 @@ class BrygoLaw(ForceLaw):
     ) -> FloatArray:
         """Only the first synergy carries the interaction."""
         out.fill(0.0)
-        out[0] = self.gain * tau_int
+        out[0] = -self.gain * tau_int
         return out
 
 

@@ -600,15 +600,28 @@ class ParadigmaticHand:
         DataError
             If a finger name is unknown.
         """
+        return self.tips_and_jacobian(q, fingers)[1]
+
+    def tips_and_jacobian(
+        self, q: ArrayLike, fingers: str | Sequence[str] = ("thumb", "index", "middle")
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`fingertip_vector` and :meth:`jacobian` from one kinematic pass.
+
+        Returns
+        -------
+        X : ndarray, shape (3 m,) or (N, 3 m)
+        J : ndarray, shape (3 m, n) or (N, 3 m, n)
+        """
         ids = self._finger_ids(fingers)
-        _, Jf = self._stack.tips_and_jacobians(self._per_finger(q))  # (..., 5, 3, 4)
+        tips, Jf = self._stack.tips_and_jacobians(self._per_finger(q))  # (..., 5, 3, 4)
         J = np.zeros((*Jf.shape[:-3], 3 * len(ids), len(JOINT_NAMES_20)))
         for r, k in enumerate(ids):
             c0 = _JOINTS_PER_FINGER * k
             J[..., 3 * r : 3 * r + 3, c0 : c0 + _JOINTS_PER_FINGER] = Jf[..., k, :, :]
+        X = tips[..., list(ids), :].reshape(*tips.shape[:-2], 3 * len(ids))
         if self.variant == "20dof":
-            return J
-        return J @ self._coupling
+            return X, J
+        return X, J @ self._coupling
 
     def segment_frames(self, q: ArrayLike) -> dict[str, FloatArray]:
         """Every joint frame and the fingertip frame of every finger.

@@ -249,6 +249,7 @@ class ExoskeletonMaster(Master):
         self._rows = _readonly(np.arange(m)[:, None])
         self._q = self._quantise(home)
         self._tau_cmd = np.zeros(n)
+        self._cache: tuple[FloatArray, FloatArray, FloatArray] | None = None
 
     # ------------------------------------------------------------------ description
     @property
@@ -397,7 +398,8 @@ class ExoskeletonMaster(Master):
             ``q`` (n,) (rad) and ``X`` (3m,) (m, operator frame), fresh arrays.
         """
         q = self._q.copy()
-        return MasterMeasurement(q, self._tips(q))
+        tips, _ = self._blocks(q)  # cached: rendering at this posture reuses the Jacobian
+        return MasterMeasurement(q, tips.reshape(3 * self._m).copy())
 
     # ------------------------------------------------------------------ kinematics
     def _per_finger(self, q: FloatArray) -> FloatArray:
@@ -408,7 +410,14 @@ class ExoskeletonMaster(Master):
         return p.reshape(*q.shape[:-1], 3 * self._m)
 
     def _blocks(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        return self._stack.tips_and_jacobians(self._per_finger(q))  # (..., m, 3), (..., m, 3, k)
+        """Tips (..., m, 3) and Jacobian blocks (..., m, 3, k); one posture's are cached."""
+        single = q.shape == (self._n,)
+        if single and self._cache is not None and np.array_equal(q, self._cache[0]):
+            return self._cache[1], self._cache[2]
+        tips, J = self._stack.tips_and_jacobians(self._per_finger(q))
+        if single:
+            self._cache = (q.copy(), tips, J)
+        return tips, J
 
     def _assemble(self, Jf: FloatArray) -> FloatArray:
         """Block-diagonal (..., 3m, n) from per-finger blocks (..., m, 3, k)."""

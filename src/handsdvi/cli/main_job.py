@@ -1,0 +1,92 @@
+"""``handsdvi demo``: the main job, a teleoperated grasp benchmark through the synergy port.
+
+1. Calibrates a simulated operator (full procedure: 57 imagined grasps x 5 through the worn
+   HGlove, seed 001 §3.2), or loads ``--operator FILE``;
+2. runs the bilateral session (operator -> HGlove -> synergy port -> simulated SoftHand ->
+   interaction torque observer -> force law -> HGlove -> operator) over the grasp benchmark of
+   seed 002 §III-B: 8 objects x 10 trials, each scored 0 / 0.5 / 1;
+3. prints the score table and writes ``OUT/demo/report.json``, ``sigma.png`` (sigma
+   trajectories of each object's first trial), ``forces.png`` (fingertip force arrows in each
+   finger's plane, coloured by closure, like seed 002 Fig. 8) and ``scores.png``.
+
+Everything it needs is in the package: no ../shared.
+"""
+
+from __future__ import annotations
+
+import json as jsonlib
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from handsdvi._atomic import atomic_write
+from handsdvi.cli.output import _clean, console, print_json
+from handsdvi.errors import DataError
+
+__all__ = ["demo"]
+
+DEMO_USER = "demo-operator"
+
+
+def demo(
+    out: Annotated[Path, typer.Option(help="Output folder; the report goes to OUT/demo/.")] = Path(
+        "out"
+    ),
+    operator: Annotated[
+        Path | None, typer.Option(help="Calibration file (handsdvi calibrate) to use.")
+    ] = None,
+    law: Annotated[str, typer.Option(help="Force law: impedance | brygo.")] = "impedance",
+    trials: Annotated[int, typer.Option(help="Trials per object.")] = 10,
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+) -> None:
+    """Calibrate a simulated operator and teleoperate the SoftHand through the grasp benchmark."""
+    from handsdvi.cli.teleop import _print_summary
+    from handsdvi.cli.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
+    from handsdvi.control.force_laws import law_names
+    from handsdvi.sim.operator import profile_for_user
+    from handsdvi.sim.operator_calibration import calibrate_operator
+    from handsdvi.sim.softhand_scenarios import identified_model
+    from handsdvi.sim.teleop_benchmark import run_teleop_benchmark
+    from handsdvi.synergy.calibration import load_calibration
+
+    if law not in law_names():
+        raise DataError(f"--law: expected one of {law_names()}, got {law!r}")
+    if out.exists() and not out.is_dir():
+        raise DataError(f"--out: {out} is not a directory")
+    master = "hglove"
+    if operator is not None:
+        cal = load_calibration(operator)
+        profile = profile_for_user(cal.user)
+        procedure = "file"
+    else:
+        profile = profile_for_user(DEMO_USER)
+        with console.status("calibrating the operator (57 imagined grasps x 5)", spinner="dots"):
+            cal = calibrate_operator(profile, "full", master)
+        procedure = "full"
+    identified_model(progress=not json)
+    bench = run_teleop_benchmark(cal, profile, law, master, trials, progress=not json)
+    dest = out / "demo"
+    dest.mkdir(parents=True, exist_ok=True)
+    figures = {
+        "sigma": str(plot_sigma(bench.example_runs, dest / "sigma.png")),
+        "forces": str(plot_force_arrows(bench.example_runs, dest / "forces.png")),
+        "scores": str(plot_scores(bench.scores, dest / "scores.png")),
+    }
+    summary: dict[str, Any] = {
+        "law": law,
+        "master": master,
+        "scenario": "benchmark",
+        "user": cal.user,
+        "index_length": profile.index_length,
+        "calibration": procedure,
+        **bench.summary(),
+        "figures": figures,
+    }
+    with atomic_write(dest / "report.json") as fh:
+        fh.write(jsonlib.dumps(_clean(summary), indent=1).encode())
+    if json:
+        print_json(summary)
+        return
+    _print_summary(summary)
+    console.print(f"report and figures in {dest}/")

@@ -1,0 +1,175 @@
+"""``handsdvi calibrate`` and ``handsdvi teleop``: the bilateral synergy port (issue 5)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import typer
+
+from handsdvi.cli.output import console, print_json
+from handsdvi.errors import DataError
+
+__all__ = ["calibrate", "load_or_calibrate", "teleop"]
+
+_MASTER_HELP = "Exoskeleton: hglove | hexotrac."
+
+
+def calibration_path(out: Path, user: str) -> Path:
+    """Where ``handsdvi calibrate`` writes a user's calibration."""
+    return out / f"{user}.calibration.npz"
+
+
+def calibrate(
+    user: Annotated[str, typer.Option(help="Operator name (a simulated operator).")],
+    full: Annotated[bool, typer.Option("--full", help="57 imagined grasps x 5 (own S_x).")] = False,
+    simplified: Annotated[
+        bool, typer.Option("--simplified", help="Open hand and fist (reference S_x).")
+    ] = False,
+    out: Annotated[Path, typer.Option(help="Directory of the calibration file.")] = Path(
+        "calibrations"
+    ),
+    master: Annotated[str, typer.Option(help=_MASTER_HELP)] = "hglove",
+    index_length: Annotated[
+        float | None, typer.Option(help="Index finger length (m); default from the name.")
+    ] = None,
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+) -> None:
+    """Calibrate an operator wearing a simulated exoskeleton; write the calibration file."""
+    from handsdvi.sim.operator import profile_for_user
+    from handsdvi.sim.operator_calibration import calibrate_operator, make_master
+
+    if full == simplified:
+        raise DataError("calibrate: pass exactly one of --full and --simplified")
+    make_master(master)  # validates the name before any work
+    if not out.is_dir():
+        if out.exists():
+            raise DataError(f"--out: {out} is not a directory")
+        out.mkdir(parents=True)
+    profile = profile_for_user(user, index_length)
+    procedure: Literal["full", "simplified"] = "full" if full else "simplified"
+    with console.status(f"calibrating {user} ({procedure}, {master})", spinner="dots"):
+        cal = calibrate_operator(profile, procedure, master)
+    path = calibration_path(out, user)
+    cal.save(path)
+    doc: dict[str, Any] = {
+        "user": user,
+        "procedure": procedure,
+        "master": master,
+        "index_length": profile.index_length,
+        "path": str(path),
+        "sigma1_open": cal.sigma1_open,
+        "sigma1_closed": cal.sigma1_closed,
+        "n_samples": cal.basis.n_samples,
+        "explained_variance_ratio": cal.basis.explained_variance_ratio,
+    }
+    if json:
+        print_json(doc)
+        return
+    console.print(
+        f"{user}: {procedure} calibration on the {master}, index {100 * profile.index_length:.1f}"
+        f" cm, PC1 {100 * cal.basis.explained_variance_ratio[0]:.1f} % -> {path}"
+    )
+
+
+def load_or_calibrate(operator: Path | None, user: str, master: str) -> tuple[Any, Any]:
+    """The operator's calibration (a file, or a fresh simplified one) and profile."""
+    from handsdvi.sim.operator import profile_for_user
+    from handsdvi.sim.operator_calibration import calibrate_operator
+    from handsdvi.synergy.calibration import load_calibration
+
+    if operator is not None:
+        cal = load_calibration(operator)
+        return cal, profile_for_user(cal.user)
+    profile = profile_for_user(user)
+    return calibrate_operator(profile, "simplified", master), profile
+
+
+def teleop(
+    sim: Annotated[
+        bool, typer.Option("--sim", help="Simulated operator, master and hand.")
+    ] = False,
+    law: Annotated[str, typer.Option(help="Force law: brygo | impedance.")] = "impedance",
+    scenario: Annotated[str, typer.Option(help="balls | deviate | benchmark.")] = "balls",
+    master: Annotated[str, typer.Option(help=_MASTER_HELP)] = "hglove",
+    operator: Annotated[
+        Path | None, typer.Option(help="Calibration file (handsdvi calibrate).")
+    ] = None,
+    user: Annotated[str, typer.Option(help="Operator when no --operator file.")] = "operator",
+    trials: Annotated[int, typer.Option(help="Benchmark trials per object.")] = 10,
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+    plot: Annotated[Path | None, typer.Option(help="Directory for the PNG figures.")] = None,
+) -> None:
+    """Run a bilateral session: operator -> exoskeleton -> synergy port -> SoftHand -> back."""
+    from handsdvi.control.force_laws import law_names
+    from handsdvi.sim.operator_calibration import make_master
+    from handsdvi.sim.teleop_scenarios import SCENARIOS, run_balls, run_deviate, run_json
+
+    if not sim:
+        raise DataError(
+            "teleop: only the simulation is available here; pass --sim (real devices come "
+            "with the runtime over Zenoh)"
+        )
+    if law not in law_names():
+        raise DataError(f"--law: expected one of {law_names()}, got {law!r}")
+    if scenario not in SCENARIOS:
+        raise DataError(f"--scenario: expected one of {SCENARIOS}, got {scenario!r}")
+    make_master(master)
+    if plot is not None and not plot.is_dir():
+        raise DataError(f"--plot: directory {plot} does not exist; create it first")
+    cal, profile = load_or_calibrate(operator, user, master)
+    progress = not json
+    summary: dict[str, Any] = {"scenario": scenario, "law": law, "master": master,
+                               "user": cal.user}  # fmt: skip
+    if scenario == "benchmark":
+        from handsdvi.sim.teleop_benchmark import run_teleop_benchmark
+
+        bench = run_teleop_benchmark(cal, profile, law, master, trials, progress=progress)
+        runs = bench.example_runs
+        summary.update(bench.summary())
+    elif scenario == "balls":
+        runs = run_balls(cal, profile, law, master, progress=progress)
+        summary["runs"] = {r.name: r.metrics for r in runs}
+    else:
+        runs = run_deviate(cal, profile, law, master, progress=progress)
+        summary["runs"] = {r.name: r.metrics for r in runs}
+    if plot is not None:
+        from handsdvi.cli.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
+
+        plot_sigma(runs, plot / f"{scenario}_sigma.png")
+        plot_force_arrows(runs, plot / f"{scenario}_forces.png")
+        if scenario == "benchmark":
+            plot_scores(summary["scores"], plot / "benchmark_scores.png")
+    if json:
+        print_json(run_json(runs, summary))
+        return
+    _print_summary(summary)
+
+
+def _print_summary(summary: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    if "scores" in summary:
+        t = Table(title=f"Grasp benchmark, {summary['law']} law ({summary['master']})")
+        for c in ("object", "scores", "mean", "completed"):
+            t.add_column(c, justify="right")
+        for name, sc in summary["scores"].items():
+            t.add_row(name, " ".join(f"{s:g}" for s in sc), f"{sum(sc) / len(sc):.2f}",
+                      f"{sum(1 for s in sc if s == 1.0)}/{len(sc)}")  # fmt: skip
+        console.print(t)
+        console.print(f"mean score {summary['mean_score']:.3f}")
+        return
+    t = Table(title=f"{summary['scenario']}, {summary['law']} law ({summary['master']})")
+    t.add_column("run")
+    t.add_column("measured")
+    for name, m in summary["runs"].items():
+        t.add_row(name, ", ".join(f"{k} {_fmt(v)}" for k, v in m.items()))
+    console.print(t)
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, float):
+        return f"{v:.3g}"
+    return str(v)

@@ -1,0 +1,236 @@
+"""The closed bilateral loop in simulation: operator, worn master, synergy port, SoftHand.
+
+One :meth:`TeleopSession.step` (1 ms) is the bilateral step of ../shared/DESIGN.md with a
+simulated person at one end and a simulated SoftHand at the other:
+
+1. the operator's fingers move towards the intended posture under last step's rendered force
+   (:class:`~handsdvi.sim.operator.SimulatedOperator`, finger impedance);
+2. the worn master follows the fingertips (closed-chain IK) and its encoders are read
+   (:class:`~handsdvi.sim.worn.WornExoskeleton`);
+3. position channel: fingertips -> ``sigma_m = S_x^-1 (X - mean)`` -> closure, clamped,
+   rate-limited (:class:`~handsdvi.control.port.SynergyPort`) -> the SoftHand's reference;
+4. the SoftHand's 1 kHz motor loop runs one period and its observer estimates ``tau_int``
+   (:func:`~handsdvi.sim.softhand_scenarios.make_rig`);
+5. force channel: the force law's ``z`` -> ``F = S_x^-T z`` -> ``tau = J_a^T F`` saturated by
+   the master (:meth:`ExoskeletonMaster.render`); what the actuated joints produce is the force
+   felt at step 1 of the next period.
+
+Safety (the master side; the SoftHand's own supervisor guards its motor). A master reading
+that is not finite or lies outside the mechanical range (an encoder fault) trips the session's
+supervisor, latched until :meth:`TeleopSession.reset_fault`: the operator gets zero force from
+then on and the SoftHand holds its last valid reference. The reason is kept in
+:attr:`TeleopSession.fault`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from handsdvi.control.force_laws import make_law
+from handsdvi.control.port import SynergyPort
+from handsdvi.errors import DataError, DeviceError
+from handsdvi.sim.objects import ObjectSpec
+from handsdvi.sim.operator import OperatorProfile, SimulatedOperator
+from handsdvi.sim.operator_calibration import make_master
+from handsdvi.sim.softhand_scenarios import DT, identified_model, make_rig
+from handsdvi.sim.worn import WornExoskeleton
+from handsdvi.synergy.calibration import Calibration
+
+__all__ = ["TeleopRecord", "TeleopSession"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class TeleopRecord:
+    """Per-step time series of a session (SI units, operator frame for the fingertips).
+
+    Attributes
+    ----------
+    t : (n,)
+    sigma_m : (n, k)
+        Master synergy coordinates.
+    sigma1_cmd : (n,)
+        Closure command sent to the SoftHand (after clamp and rate limit).
+    u_m, u_s : (n,)
+        Master closure (unclamped) and the SoftHand's measured closure.
+    tau_int : (n,)
+        Observer's interaction torque (N m, motor side).
+    contact : (n,) bool
+        Contact detector of the SoftHand loop.
+    tip_pos, tip_vel, tip_force, tip_force_desired : (n, 9)
+        Master fingertips (m), their velocity (m/s), the force felt (rendered) and the port's
+        desired force (N).
+    residual : (n,)
+        Largest fingertip residual of the worn master's IK (m).
+    """
+
+    t: FloatArray
+    sigma_m: FloatArray
+    sigma1_cmd: FloatArray
+    u_m: FloatArray
+    u_s: FloatArray
+    tau_int: FloatArray
+    contact: NDArray[np.bool_]
+    tip_pos: FloatArray
+    tip_vel: FloatArray
+    tip_force: FloatArray
+    tip_force_desired: FloatArray
+    residual: FloatArray
+
+    @classmethod
+    def empty(cls, n: int, k: int) -> TeleopRecord:
+        """Preallocated record for ``n`` steps and ``k`` synergies."""
+        z = np.zeros
+        return cls(
+            z(n), z((n, k)), z(n), z(n), z(n), z(n), np.zeros(n, dtype=bool),
+            z((n, 9)), z((n, 9)), z((n, 9)), z((n, 9)), z(n),
+        )  # fmt: skip
+
+    def trimmed(self, n: int) -> TeleopRecord:
+        """The first ``n`` steps."""
+        return TeleopRecord(*(getattr(self, f)[:n] for f in self.__dataclass_fields__))
+
+
+class TeleopSession:
+    """A simulated operator wearing a master, driving the simulated SoftHand.
+
+    Parameters
+    ----------
+    calibration : Calibration
+        The operator's port calibration.
+    profile : OperatorProfile
+        The operator.
+    law : str
+        Force law name (``brygo``, ``impedance``, or any registered one).
+    master : {"hglove", "hexotrac"}
+    obj : ObjectSpec, optional
+        Object at the SoftHand.
+    law_params : dict, optional
+        Parameters of the law.
+    rate_limit : float
+        Closure rate limit of the position channel (1/s).
+    transport : bool
+        Give the SoftHand its horizontal transport slide.
+    seed : int
+        Current-sensor noise seed.
+    """
+
+    def __init__(
+        self,
+        calibration: Calibration,
+        profile: OperatorProfile,
+        law: str = "impedance",
+        master: str = "hglove",
+        obj: ObjectSpec | None = None,
+        law_params: dict[str, float] | None = None,
+        rate_limit: float = 2.0,
+        transport: bool = False,
+        seed: int = 0,
+    ) -> None:
+        if calibration.basis.n_dims != 9:
+            raise DataError(
+                f"calibration: expected a 9-D fingertip basis (thumb, index, middle), got "
+                f"{calibration.basis.n_dims}-D; calibrate with `handsdvi calibrate`"
+            )
+        self.dt = DT
+        self.operator = SimulatedOperator(profile)
+        self.master = make_master(master)
+        self.worn = WornExoskeleton(self.master, self.operator)
+        self.rig = make_rig(obj, identified_model(), seed=seed, transport=transport)
+        self.port = SynergyPort(
+            calibration, make_law(law, calibration, **(law_params or {})), DT, rate_limit
+        )
+        self.obj = obj
+        self.fault: str | None = None
+        self.encoder_fault: float | None = None
+        self._F_felt = np.zeros(9)
+        self._X_prev: FloatArray | None = None
+        self._zero = np.zeros(9)
+        self.time = 0.0
+
+    def settle(self, q: FloatArray) -> None:
+        """Start with the operator at rest in posture ``q`` (20,) and the port at its closure."""
+        self.operator.reset(q)
+        self.worn.settle()
+        X = self.master.read().X
+        self.port.position(X)
+        self.port.reset(min(max(self.port.u_m, 0.0), 1.0))
+        self._X_prev = X
+
+    def reset_fault(self) -> None:
+        """Clear a latched master fault (after the operator checked the device)."""
+        self.fault = None
+
+    def _read_master(self) -> tuple[FloatArray, FloatArray] | None:
+        self.worn.solve(self.operator.fingertips())
+        q = self.worn.q
+        if self.encoder_fault is not None:
+            q[1] = self.encoder_fault  # a corrupted reading, as a broken encoder would give
+        try:
+            self.master.set_encoders(q)
+        except (DataError, DeviceError) as exc:
+            self.fault = f"master encoders: {exc}"
+            return None
+        m = self.master.read()
+        return m.q, m.X
+
+    def step(
+        self,
+        q_int: FloatArray,
+        rec: TeleopRecord | None = None,
+        k: int = 0,
+        F_ext: FloatArray | None = None,
+    ) -> None:
+        """One 1 ms bilateral step towards the intended posture ``q_int`` (20,).
+
+        With ``rec``, the step's values are written at index ``k``. ``F_ext`` (9,), operator
+        frame, is an external push on the operator's fingertips (N), added to the rendered force.
+        """
+        dt = self.dt
+        F_op = self._F_felt if self.fault is None else self._zero
+        if F_ext is not None:
+            F_op = F_op + F_ext
+        self.operator.step(dt, q_int, F_op)
+        reading = None if self.fault is not None else self._read_master()
+        slave, loop, port = self.rig.slave, self.rig.loop, self.port
+        if reading is None:  # supervisor: zero force to the operator, the slave holds
+            self._F_felt[:] = 0.0
+            self.master.render(self._zero, self.master.read().q)
+            self.master.step()
+            slave.step()
+        else:
+            q, X = reading
+            slave.command(port.position(X))
+            slave.step()
+            u_s = slave.measurement.q / slave.q_closed
+            F = port.force(loop.tau_int, u_s)
+            r = self.master.render(F, q)
+            self.master.step()
+            self._F_felt[:] = r.F_felt
+            if rec is not None:
+                rec.tip_pos[k] = X
+                if self._X_prev is not None:
+                    rec.tip_vel[k] = (X - self._X_prev) / dt
+                rec.tip_force[k] = r.F_felt
+                rec.tip_force_desired[k] = F
+            self._X_prev = X
+        if rec is not None:
+            rec.t[k] = self.time
+            rec.sigma_m[k] = port.sigma_m
+            rec.sigma1_cmd[k] = port.u_cmd
+            rec.u_m[k] = port.u_m
+            rec.u_s[k] = slave.measurement.q / slave.q_closed
+            rec.tau_int[k] = loop.tau_int
+            rec.contact[k] = loop.contact.in_contact
+            rec.residual[k] = self.worn.residual
+        self.time += dt
+
+    @property
+    def healthy(self) -> bool:
+        """No latched fault and the SoftHand's supervisor running."""
+        return self.fault is None and math.isfinite(self.rig.loop.tau_int)
