@@ -19,17 +19,18 @@ from handsdvi.sim.teleop_scenarios import (
     run_deviate,
     run_json,
 )
+from handsdvi.synergy.calibration import Calibration
 
 PROFILE = OperatorProfile("tester", 0.09)
 
 
 @pytest.fixture(scope="module")
-def cal():  # type: ignore[no-untyped-def]
+def cal() -> Calibration:
     return calibrate_operator(PROFILE, "simplified", "hglove")
 
 
 @pytest.fixture(scope="module")
-def balls(cal) -> dict:  # type: ignore[no-untyped-def]
+def balls(cal: Calibration) -> dict:
     return {law: run_balls(cal, PROFILE, law, "hglove") for law in ("brygo", "impedance")}
 
 
@@ -62,8 +63,8 @@ def test_bigger_balls_stop_the_hand_earlier_and_push_back(balls: dict) -> None:
         assert all(r.metrics["peak_force"] > 0.3 for r in runs[1:])  # the grasp is felt
 
 
-def test_impedance_guides_a_pushed_finger_back_to_pc1(cal) -> None:  # type: ignore[no-untyped-def]
-    dev = {law: run_deviate(cal, PROFILE, law, "hglove")[0].metrics for law in ("brygo", "impedance")}
+def test_impedance_guides_a_pushed_finger_back_to_pc1(cal: Calibration) -> None:
+    dev = {law: run_deviate(cal, PROFILE, law)[0].metrics for law in ("brygo", "impedance")}
     imp, bry = dev["impedance"], dev["brygo"]
     assert imp["restoring_force_z"] < -0.02  # pushes the index back down, against the push
     assert abs(bry["restoring_force_z"]) < 0.01  # brygo renders nothing in free air
@@ -87,7 +88,7 @@ def test_json_contract(balls: dict) -> None:
 
 
 @pytest.mark.parametrize("bad", [math.nan, 10.0], ids=["nan", "out-of-range"])
-def test_bad_encoder_trips_the_supervisor(cal, bad: float) -> None:  # type: ignore[no-untyped-def]
+def test_bad_encoder_trips_the_supervisor(cal: Calibration, bad: float) -> None:
     """A non-finite or impossible master reading: zero force to the operator, the slave holds."""
     s = TeleopSession(cal, PROFILE, "impedance", "hglove", ObjectSpec("sphere", (0.04,)))
     g = GraspIntent(PROFILE, [Grasp(1.0)], 1.5, 1.5, 1.0, 0.3)
