@@ -12,11 +12,13 @@ import bench_grasp
 import bench_port
 import bench_softhand
 import bench_synergy
+import bench_teleop
 
 
 def main() -> None:
     print(f"python {platform.python_version()}, {platform.machine()}, {os.cpu_count()} cores\n")
-    rows = bench_synergy.main() + bench_softhand.main() + bench_port.main() + bench_grasp.main()
+    rows = bench_synergy.main() + bench_softhand.main() + bench_port.main() + bench_teleop.main()
+    rows += bench_grasp.main()
     print("\n| benchmark | median | p99 | baseline median (same run) | ratio |")
     print("|---|---|---|---|---|")
     for r in rows:

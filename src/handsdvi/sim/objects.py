@@ -5,7 +5,8 @@ An :class:`ObjectSpec` is a frozen value: a sphere, cylinder or box, placed in t
 welded to the world (``fixed=True``, the default) or free (with a mass, for lifting tasks).
 Cylinders have their axis along the palm's ``y`` (across the fingers, like a handle; vertical in
 the world, like a standing mug). Sizes follow MuJoCo: sphere ``(radius,)``, cylinder
-``(radius, half_length)``, box ``(half_x, half_y, half_z)``, all in m.
+``(radius, half_length)``, box ``(half_x, half_y, half_z)``, all in m. A box may be turned about
+the palm's ``y`` axis (the world vertical) by ``yaw``.
 
 Contact stiffness (how N/m becomes a MuJoCo ``solref``)
 -------------------------------------------------------
@@ -143,12 +144,17 @@ class ObjectSpec:
         ``pad_friction``.
     name : str
         A label (for reports).
+    yaw : float
+        Rotation of the object about the palm's ``y`` axis (the world vertical), rad, positive
+        from palm ``z`` towards palm ``x``; only a box shows it (a sphere and a cylinder with
+        its axis along ``y`` are symmetric about that axis). 0 (the default) adds nothing to
+        the model.
 
     Raises
     ------
     DataError
         Unknown kind, wrong number of sizes, a non-finite or non-positive size, stiffness,
-        damping, mass or friction.
+        damping, mass or friction, or a non-finite yaw.
     """
 
     kind: ObjectKind
@@ -160,6 +166,7 @@ class ObjectSpec:
     mass: float = 0.1
     friction: float | None = None
     name: str = "object"
+    yaw: float = 0.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -195,6 +202,13 @@ class ObjectSpec:
             set_(self, "friction", _finite_positive("friction", self.friction))
         set_(self, "mass", _finite_positive("mass", self.mass))
         set_(self, "fixed", bool(self.fixed))
+        try:
+            yaw = float(self.yaw)
+        except (TypeError, ValueError) as e:
+            raise DataError(f"yaw: expected a number (rad), got {self.yaw!r}") from e
+        if not math.isfinite(yaw):
+            raise DataError(f"yaw: expected a finite angle (rad), got {yaw}")
+        set_(self, "yaw", yaw)
 
     @property
     def center(self) -> tuple[float, float, float]:

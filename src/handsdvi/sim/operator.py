@@ -474,7 +474,7 @@ class SimulatedOperator:
         if F_op is not None and F_op.any():
             Jf = self._kinematics()[1]  # (3, 3, 4): thumb, index, middle = joints 0..11
             F_palm = F_op.reshape(3, 3) * _REFLECT
-            tau[:12] += np.einsum("fij,fi->fj", Jf, F_palm).reshape(12)
+            tau[:12] += (F_palm[:, None, :] @ Jf).reshape(12)
         q_new = self.q + (self.bandwidth * dt) * (tau / self.K)  # D = K / bandwidth
         np.clip(q_new, self._lo, self._hi, out=q_new)
         self.q_dot = (q_new - self.q) / dt

@@ -32,7 +32,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from handsdvi.devices.masters import HEXOTRAC, ExoskeletonMaster, HGlove
+from handsdvi.devices.masters import HEXOTRAC, ExoskeletonMaster, HexotracParams, HGlove
 from handsdvi.errors import DataError
 from handsdvi.sim.operator import (
     FINGERS,
@@ -75,8 +75,8 @@ COORDINATE_NAMES = tuple(f"{f}_{a}" for f in FINGERS for a in "xyz")
 """Names of the 9 fingertip coordinates."""
 
 
-def make_master(kind: str) -> ExoskeletonMaster:
-    """A master by name (``hglove`` or ``hexotrac``).
+def make_master(kind: str, dt: float = 1e-3) -> ExoskeletonMaster:
+    """A master by name (``hglove`` or ``hexotrac``); ``dt`` is HEXOTRAC's control period (s).
 
     Raises
     ------
@@ -86,7 +86,7 @@ def make_master(kind: str) -> ExoskeletonMaster:
     if kind == "hglove":
         return HGlove()
     if kind == "hexotrac":
-        return HEXOTRAC()
+        return HEXOTRAC(HexotracParams(dt=dt))
     raise DataError(f"master: expected one of {MASTERS}, got {kind!r}")
 
 

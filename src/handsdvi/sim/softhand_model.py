@@ -73,7 +73,10 @@ of the palm. The palm is a box 0.098 m long, 0.084 m wide and 0.030 m thick (its
 is at ``x = 0.105`` and its tip at ``x = 0.235`` (23.5 cm, seed 004). In the world the palm frame
 is turned by +90 degrees about world ``x``: fingers horizontal along world ``x``, thumb up
 (palm ``y`` = world ``z``), palm facing world ``-y``. The whole hand sits on a vertical slide
-``hand_z`` (position servo ``hand_z``) so that it can lift objects.
+``hand_z`` (position servo ``hand_z``) so that it can lift objects. On request
+(``softhand_mjcf(..., transport=True)``) a horizontal slide ``hand_x`` along world ``x`` (the
+fingers' direction), with its own position servo ``hand_x``, carries the hand between places; the
+default model has no such joint.
 
 Contacts
 --------
@@ -121,6 +124,7 @@ __all__ = [
     "DEFAULT_JOINT_STIFFNESS",
     "FINGER_NAMES",
     "HAND_JOINT_NAMES",
+    "HAND_X_RANGE",
     "HAND_Z0",
     "JOINT_TYPES",
     "PALM_SURFACE_Z",
@@ -137,6 +141,10 @@ TIMESTEP: float = 0.001
 
 HAND_Z0: float = 0.055
 """World height (m) of the palm frame origin (the wrist) at ``hand_z = 0`` (floor: ``z = 0``)."""
+
+HAND_X_RANGE: tuple[float, float] = (-0.3, 0.3)
+"""Travel of the optional transport slide ``hand_x`` along world ``x``, m (0: the wrist at
+world ``x = 0``, where the model without the slide has it)."""
 
 FINGER_NAMES: tuple[str, ...] = ("thumb", "index", "middle", "ring", "little")
 """Finger order (thumb first, as everywhere in handsdvi)."""
@@ -217,7 +225,9 @@ _THUMB_RADIUS = 0.0105
 _MOTOR_POS = (-0.025, 0.0, -0.003)  # gearbox output shaft, in the wrist flange
 
 
-def palm_to_world(p: Sequence[float], hand_z: float = 0.0) -> tuple[float, float, float]:
+def palm_to_world(
+    p: Sequence[float], hand_z: float = 0.0, hand_x: float = 0.0
+) -> tuple[float, float, float]:
     """Map a point from the palm frame to the world frame.
 
     Parameters
@@ -226,13 +236,16 @@ def palm_to_world(p: Sequence[float], hand_z: float = 0.0) -> tuple[float, float
         Point in the palm frame, m.
     hand_z : float
         Displacement of the hand slide ``hand_z``, m (0 at the initial height :data:`HAND_Z0`).
+    hand_x : float
+        Displacement of the horizontal transport slide ``hand_x``, m (0 without one).
 
     Returns
     -------
     tuple of 3 floats
-        The point in world coordinates, m: ``(x, -z, y)`` shifted up by ``HAND_Z0 + hand_z``.
+        The point in world coordinates, m: ``(x, -z, y)`` shifted up by ``HAND_Z0 + hand_z``
+        and along world ``x`` by ``hand_x``.
     """
-    return (float(p[0]), -float(p[2]), float(p[1]) + HAND_Z0 + hand_z)
+    return (float(p[0]) + hand_x, -float(p[2]), float(p[1]) + HAND_Z0 + hand_z)
 
 
 # ------------------------------------------------------------------ parameters
@@ -654,7 +667,11 @@ def _thumb_xml(p: SoftHandParams, out: list[str]) -> list[str]:
     return geoms
 
 
-def softhand_mjcf(params: SoftHandParams | None = None, obj: ObjectSpec | None = None) -> str:
+def softhand_mjcf(
+    params: SoftHandParams | None = None,
+    obj: ObjectSpec | None = None,
+    transport: bool = False,
+) -> str:
     """Generate the MJCF of the SoftHand (and, optionally, one object).
 
     Parameters
@@ -663,12 +680,19 @@ def softhand_mjcf(params: SoftHandParams | None = None, obj: ObjectSpec | None =
         Hand parameters (defaults when None).
     obj : ObjectSpec, optional
         An object placed in the hand (see :mod:`handsdvi.sim.objects`).
+    transport : bool
+        Add the horizontal transport slide: a joint ``hand_x`` along world ``x`` (range
+        :data:`HAND_X_RANGE`, damping 5 N s/m, like ``hand_z``) and a position servo
+        ``hand_x`` (kp 4000 N/m, kv 80 N s/m), listed after every other joint of the hand's
+        base and after the other actuators. False (the default) gives exactly the model
+        without it.
 
     Returns
     -------
     str
-        MJCF text. Names: joints ``hand_z``, ``motor`` and :data:`HAND_JOINT_NAMES`; actuators
-        ``motor`` (output torque, N m) and ``hand_z`` (position servo, m); tendon ``tendon``;
+        MJCF text. Names: joints ``hand_z`` (and ``hand_x``), ``motor`` and
+        :data:`HAND_JOINT_NAMES`; actuators ``motor`` (output torque, N m), ``hand_z`` (and
+        ``hand_x``) (position servos, m); tendon ``tendon``;
         hand-object contact pairs ``pair_<geom>``; object body and geom ``object``. Compliant
         objects get their per-pair ``solref`` from :class:`~handsdvi.sim.SoftHandSim`, which
         needs the compiled model's inertia (see :func:`handsdvi.sim.objects.contact_solref`);
@@ -727,6 +751,11 @@ def softhand_mjcf(params: SoftHandParams | None = None, obj: ObjectSpec | None =
         'gravcomp="1">'
     )
     x.append('<joint name="hand_z" type="slide" axis="0 1 0" range="-0.05 0.3" damping="5"/>')
+    if transport:  # palm x = world x
+        x.append(
+            f'<joint name="hand_x" type="slide" axis="1 0 0" range="{_v(*HAND_X_RANGE)}" '
+            'damping="5"/>'
+        )
     x.append(
         f'<geom name="palm" type="box" pos="{_v(*_PALM_CENTER)}" size="{_v(*_PALM_HALF)}" '
         f'material="shell" mass="0.35" condim="4" friction="{_f(p.pad_friction)} 0.005 0.0001" '
@@ -777,6 +806,8 @@ def softhand_mjcf(params: SoftHandParams | None = None, obj: ObjectSpec | None =
             orient = 'zaxis="0 1 0" '  # cylinder axis along the palm y
         else:
             gsize = _v(*obj.size)
+            if obj.yaw != 0.0:  # about the body's y axis: the world vertical
+                orient = f"{_axisangle((0, 1, 0), obj.yaw)} "
         x.append(f'<body name="object" pos="{_v(*wpos)}" {_axisangle((1, 0, 0), math.pi / 2)}>')
         if not obj.fixed:
             x.append('<freejoint name="object"/>')
@@ -816,6 +847,11 @@ def softhand_mjcf(params: SoftHandParams | None = None, obj: ObjectSpec | None =
         f'ctrlrange="{_v(-p.max_torque, p.max_torque)}"/>'
     )
     x.append('<position name="hand_z" joint="hand_z" kp="4000" kv="80" ctrlrange="-0.05 0.3"/>')
+    if transport:
+        x.append(
+            '<position name="hand_x" joint="hand_x" kp="4000" kv="80" '
+            f'ctrlrange="{_v(*HAND_X_RANGE)}"/>'
+        )
     x.append("</actuator>")
     x.append("</mujoco>")
     return "\n".join(x)

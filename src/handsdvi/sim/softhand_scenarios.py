@@ -84,6 +84,7 @@ def make_rig(
     model: HandModel | None = None,
     filter: FilterKind = "iir",
     seed: int = 0,
+    transport: bool = False,
 ) -> SoftHandRig:
     """Build a simulated SoftHand driven by its 1 kHz motor loop.
 
@@ -98,8 +99,10 @@ def make_rig(
         Observer form.
     seed : int
         Current-sensor noise seed.
+    transport : bool
+        Give the hand the horizontal transport slide ``hand_x`` (:class:`SoftHandSim`).
     """
-    sim = SoftHandSim(obj=obj)
+    sim = SoftHandSim(obj=obj, transport=transport)
     sim.reset()
     motor = MotorParams(gear_ratio=sim.params.gear_ratio)
     backend = SimulatedSoftHandBackend(sim, motor, SensorModel(seed=seed))

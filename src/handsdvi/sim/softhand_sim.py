@@ -97,6 +97,10 @@ class SoftHandSim:
         Hand parameters (defaults when None).
     obj : ObjectSpec, optional
         An object in the hand (none when None): fixed or free, rigid or compliant.
+    transport : bool
+        Add the horizontal transport slide ``hand_x`` (world ``x``, position servo; see
+        :func:`~handsdvi.sim.softhand_model.softhand_mjcf`) and enable :meth:`set_hand_x`.
+        False (the default) builds exactly the model without it.
 
     Raises
     ------
@@ -110,12 +114,18 @@ class SoftHandSim:
     index and view is prepared here.
     """
 
-    def __init__(self, params: SoftHandParams | None = None, obj: ObjectSpec | None = None) -> None:
+    def __init__(
+        self,
+        params: SoftHandParams | None = None,
+        obj: ObjectSpec | None = None,
+        transport: bool = False,
+    ) -> None:
         mj = require_mujoco()
         self._mj = mj
         self.params = SoftHandParams() if params is None else params
         self.obj = obj
-        self.mjcf = softhand_mjcf(self.params, obj)
+        self.transport = bool(transport)
+        self.mjcf = softhand_mjcf(self.params, obj, transport=self.transport)
         try:
             model = mj.MjModel.from_xml_string(self.mjcf)
         except ValueError as e:
@@ -144,6 +154,10 @@ class SoftHandSim:
         self._iq_z = int(model.jnt_qposadr[jid("hand_z")])
         self._act_motor = int(mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, "motor"))
         self._act_z = int(mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, "hand_z"))
+        self._iq_x = int(model.jnt_qposadr[jid("hand_x")]) if transport else -1
+        self._act_x = (
+            int(mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, "hand_x")) if transport else -1
+        )
 
         # views (MjData / MjModel arrays never move)
         d = self.data
@@ -271,6 +285,30 @@ class SoftHandSim:
             )
         self._ctrl[self._act_z] = dz
 
+    def set_hand_x(self, x: float) -> None:
+        """Command the horizontal position of the wrist along world ``x``, m (transport slide).
+
+        The slide's servo is as stiff as the vertical one (kp 4000 N/m, kv 80 N s/m); ramp
+        ``x`` for smooth transport. ``x = 0`` is where the hand starts.
+
+        Raises
+        ------
+        ModelError
+            The simulation was built without the slide (``transport=False``).
+        DataError
+            ``x`` outside :data:`~handsdvi.sim.softhand_model.HAND_X_RANGE` or non-finite.
+        """
+        if self._act_x < 0:
+            raise ModelError(
+                "set_hand_x: this simulation has no transport slide; build it with "
+                "SoftHandSim(..., transport=True)"
+            )
+        lo, hi = self.model.actuator_ctrlrange[self._act_x]
+        xf = float(x)
+        if not math.isfinite(xf) or not lo <= xf <= hi:
+            raise DataError(f"set_hand_x: expected x in [{lo:.4f}, {hi:.4f}] m, got {x}")
+        self._ctrl[self._act_x] = xf
+
     # ------------------------------------------------------------------ state read-outs
     @property
     def time(self) -> float:
@@ -317,8 +355,19 @@ class SoftHandSim:
         """World height of the wrist (palm frame origin), m."""
         return HAND_Z0 + float(self._qpos[self._iq_z])
 
-    def object_position(self) -> FloatArray:
+    @property
+    def hand_x(self) -> float:
+        """World ``x`` of the wrist (palm frame origin), m (always 0 without the slide)."""
+        return float(self._qpos[self._iq_x]) if self._iq_x >= 0 else 0.0
+
+    def object_position(self, out: FloatArray | None = None) -> FloatArray:
         """World position of the object's centre (3,), m.
+
+        Parameters
+        ----------
+        out : (3,) float array, optional
+            Write the position here and return it (no allocation, for per-step use);
+            None returns a new array.
 
         Raises
         ------
@@ -327,7 +376,10 @@ class SoftHandSim:
         """
         if self._obj_geom < 0:
             raise ModelError("object_position: this simulation has no object; pass obj=...")
-        return np.array(self.data.geom_xpos[self._obj_geom])
+        if out is None:
+            return np.array(self.data.geom_xpos[self._obj_geom])
+        out[:] = self.data.geom_xpos[self._obj_geom]
+        return out
 
     def move_object(self, position: Sequence[float]) -> None:
         """Move the object's centre to ``position`` (palm frame at ``hand_z = 0``, m).

@@ -118,6 +118,8 @@ class TeleopSession:
         Give the SoftHand its horizontal transport slide.
     seed : int
         Current-sensor noise seed.
+    haptic_decimation : int
+        The haptic side runs every this many SoftHand periods (1: 1 kHz, 2: 500 Hz).
     """
 
     def __init__(
@@ -131,7 +133,17 @@ class TeleopSession:
         rate_limit: float = 2.0,
         transport: bool = False,
         seed: int = 0,
+        haptic_decimation: int = 1,
     ) -> None:
+        if (
+            isinstance(haptic_decimation, bool)
+            or int(haptic_decimation) != haptic_decimation
+            or (haptic_decimation < 1)
+        ):
+            raise DataError(
+                f"haptic_decimation: expected an integer >= 1, got {haptic_decimation!r}"
+            )
+        self.haptic_decimation = int(haptic_decimation)
         if calibration.basis.n_dims != 9:
             raise DataError(
                 f"calibration: expected a 9-D fingertip basis (thumb, index, middle), got "
@@ -139,18 +151,24 @@ class TeleopSession:
             )
         self.dt = DT
         self.operator = SimulatedOperator(profile)
-        self.master = make_master(master)
+        self.master = make_master(master, DT * self.haptic_decimation)
         self.worn = WornExoskeleton(self.master, self.operator)
         self.rig = make_rig(obj, identified_model(), seed=seed, transport=transport)
         self.port = SynergyPort(
-            calibration, make_law(law, calibration, **(law_params or {})), DT, rate_limit
+            calibration,
+            make_law(law, calibration, **(law_params or {})),
+            DT * self.haptic_decimation,
+            rate_limit,
         )
         self.obj = obj
         self.fault: str | None = None
         self.encoder_fault: float | None = None
         self._F_felt = np.zeros(9)
-        self._X_prev: FloatArray | None = None
+        self._F_des = np.zeros(9)
+        self._X = np.zeros(9)
+        self._X_dot = np.zeros(9)
         self._zero = np.zeros(9)
+        self._tick = 0
         self.time = 0.0
 
     def settle(self, q: FloatArray) -> None:
@@ -160,7 +178,8 @@ class TeleopSession:
         X = self.master.read().X
         self.port.position(X)
         self.port.reset(min(max(self.port.u_m, 0.0), 1.0))
-        self._X_prev = X
+        self._X[:] = X
+        self._X_dot[:] = 0.0
 
     def reset_fault(self) -> None:
         """Clear a latched master fault (after the operator checked the device)."""
@@ -186,39 +205,18 @@ class TeleopSession:
         k: int = 0,
         F_ext: FloatArray | None = None,
     ) -> None:
-        """One 1 ms bilateral step towards the intended posture ``q_int`` (20,).
+        """One 1 ms step towards the intended posture ``q_int`` (20,).
 
-        With ``rec``, the step's values are written at index ``k``. ``F_ext`` (9,), operator
-        frame, is an external push on the operator's fingertips (N), added to the rendered force.
+        The SoftHand steps every time; the haptic side (operator, master, port) every
+        ``haptic_decimation``-th time, holding its command and force in between. With ``rec``,
+        the step's values are written at index ``k``. ``F_ext`` (9,), operator frame, is an
+        external push on the operator's fingertips (N), added to the rendered force.
         """
-        dt = self.dt
-        F_op = self._F_felt if self.fault is None else self._zero
-        if F_ext is not None:
-            F_op = F_op + F_ext
-        self.operator.step(dt, q_int, F_op)
-        reading = None if self.fault is not None else self._read_master()
+        if self._tick == 0:
+            self._haptic(q_int, F_ext)
+        self._tick = (self._tick + 1) % self.haptic_decimation
         slave, loop, port = self.rig.slave, self.rig.loop, self.port
-        if reading is None:  # supervisor: zero force to the operator, the slave holds
-            self._F_felt[:] = 0.0
-            self.master.render(self._zero, self.master.read().q)
-            self.master.step()
-            slave.step()
-        else:
-            q, X = reading
-            slave.command(port.position(X))
-            slave.step()
-            u_s = slave.measurement.q / slave.q_closed
-            F = port.force(loop.tau_int, u_s)
-            r = self.master.render(F, q)
-            self.master.step()
-            self._F_felt[:] = r.F_felt
-            if rec is not None:
-                rec.tip_pos[k] = X
-                if self._X_prev is not None:
-                    rec.tip_vel[k] = (X - self._X_prev) / dt
-                rec.tip_force[k] = r.F_felt
-                rec.tip_force_desired[k] = F
-            self._X_prev = X
+        slave.step()  # the last valid command: the slave holds it while the master is faulty
         if rec is not None:
             rec.t[k] = self.time
             rec.sigma_m[k] = port.sigma_m
@@ -228,7 +226,37 @@ class TeleopSession:
             rec.tau_int[k] = loop.tau_int
             rec.contact[k] = loop.contact.in_contact
             rec.residual[k] = self.worn.residual
-        self.time += dt
+            rec.tip_pos[k] = self._X
+            rec.tip_vel[k] = self._X_dot
+            rec.tip_force[k] = self._F_felt
+            rec.tip_force_desired[k] = self._F_des
+        self.time += self.dt
+
+    def _haptic(self, q_int: FloatArray, F_ext: FloatArray | None) -> None:
+        """The haptic side of the bilateral step (one period of ``haptic_decimation`` ms)."""
+        dt = self.dt * self.haptic_decimation
+        F_op = self._F_felt if self.fault is None else self._zero
+        if F_ext is not None:
+            F_op = F_op + F_ext
+        self.operator.step(dt, q_int, F_op)
+        reading = None if self.fault is not None else self._read_master()
+        if reading is None:  # supervisor: zero force to the operator, the slave holds
+            self._F_felt[:] = 0.0
+            self._F_des[:] = 0.0
+            self.master.render(self._zero, self.master.read().q)
+            self.master.step()
+            return
+        q, X = reading
+        slave, port = self.rig.slave, self.port
+        slave.command(port.position(X))
+        u_s = slave.measurement.q / slave.q_closed
+        self._F_des[:] = port.force(self.rig.loop.tau_int, u_s)
+        r = self.master.render(self._F_des, q)
+        self.master.step()
+        self._F_felt[:] = r.F_felt
+        np.subtract(X, self._X, out=self._X_dot)
+        self._X_dot /= dt
+        self._X[:] = X
 
     @property
     def healthy(self) -> bool:

@@ -117,6 +117,13 @@ def check_vector(name: str, value: ArrayLike, size: int, what: str) -> FloatArra
     DataError
         Not convertible to floats, wrong shape, or a NaN / inf entry.
     """
+    if (
+        type(value) is np.ndarray
+        and value.dtype == np.float64
+        and value.shape == (size,)
+        and np.isfinite(value).all()
+    ):
+        return value.copy()  # the common case, checked in a few operations
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -133,6 +140,28 @@ def check_vector(name: str, value: ArrayLike, size: int, what: str) -> FloatArra
             "Check the source of the data (sensor fault, division by zero upstream)."
         )
     return arr
+
+
+def _felt_small(AT: FloatArray, t: FloatArray) -> FloatArray | None:
+    """``A_f (A_f^T A_f)^-1 tau_f`` in closed form for r = 1 or 2 actuated columns per finger.
+
+    ``AT`` (m, r, 3), ``t`` (m, r). Returns None when a Gram matrix is near singular (the caller
+    then uses the pseudo-inverse).
+    """
+    G = AT @ np.swapaxes(AT, -1, -2)  # (m, r, r)
+    if AT.shape[1] == 1:
+        g = G[:, 0, 0]
+        if np.any(g <= _PINV_RTOL * max(float(g.max()), 1e-300)):
+            return None
+        return np.asarray(AT[:, 0, :] * (t[:, 0] / g)[:, None])
+    gaa, gbb, gab = G[:, 0, 0], G[:, 1, 1], G[:, 0, 1]
+    det = gaa * gbb - gab * gab
+    if np.any(det <= _PINV_RTOL * ((gaa + gbb) / 2) ** 2):
+        return None
+    w = np.empty_like(t)
+    w[:, 0] = (gbb * t[:, 0] - gab * t[:, 1]) / det
+    w[:, 1] = (gaa * t[:, 1] - gab * t[:, 0]) / det
+    return np.asarray((w[:, None, :] @ AT)[:, 0, :])
 
 
 def _readonly(a: NDArray) -> NDArray:
@@ -241,6 +270,8 @@ class ExoskeletonMaster(Master):
         # limit per joint for the saturation ratio; inf on unactuated joints (ratio 0)
         self._ratio_limits = _readonly(np.where(act, limits, np.inf).reshape(m, k))
         self._lo, self._hi = _readonly(lo), _readonly(hi)
+        self._lo_tol = _readonly(lo - self._tol)
+        self._hi_tol = _readonly(hi + self._tol)
         # actuated columns per finger, (m, r), when every finger has r of them (fast felt force)
         counts = act.reshape(m, k).sum(axis=1)
         self._act_cols: NDArray[np.intp] | None = None
@@ -379,8 +410,9 @@ class ExoskeletonMaster(Master):
             or a lost calibration. The previous reading is kept.
         """
         q = check_vector("encoders", angles, self._n, "one angle (rad) per joint")
-        out = np.flatnonzero((q < self._lo - self._tol) | (q > self._hi + self._tol))
-        if out.size:
+        outside = (q < self._lo_tol) | (q > self._hi_tol)
+        if outside.any():
+            out = np.flatnonzero(outside)
             raise DeviceError(
                 f"encoders: joints {[self._joint_names[i] for i in out]} read "
                 f"{q[out].tolist()} rad, outside their mechanical range "
@@ -588,11 +620,16 @@ class ExoskeletonMaster(Master):
         cols = self._act_cols
         if cols is not None:
             AT = Ja[self._rows, :, cols]  # (m, r, 3): rows of J_a,f^T on the actuated joints
-            G = AT @ np.swapaxes(AT, -1, -2)  # (m, r, r)
             r = cols.shape[1]
+            t = tau[self._rows, cols]  # (m, r)
+            if r <= 2:
+                fast = _felt_small(AT, t)
+                if fast is not None:
+                    return fast
+            G = AT @ np.swapaxes(AT, -1, -2)  # (m, r, r)
             scale = (np.trace(G, axis1=-2, axis2=-1) / r) ** r
             if np.all(np.linalg.det(G) > _PINV_RTOL * scale):
-                w = np.linalg.solve(G, tau[self._rows, cols][..., None])  # (m, r, 1)
+                w = np.linalg.solve(G, t[..., None])  # (m, r, 1)
                 felt: FloatArray = (np.swapaxes(AT, -1, -2) @ w)[..., 0]
                 return felt
         JaT_pinv = np.linalg.pinv(np.swapaxes(Ja, -1, -2), rcond=_PINV_RTOL)  # (m, 3, k)
