@@ -50,6 +50,7 @@ def test_calibrate_writes_a_versioned_file(tmp_path: Path) -> None:
         (("teleop", "--sim", "--scenario", "juggle"), "--scenario"),
         (("teleop", "--sim", "--operator", "nowhere.npz"), "handsdvi calibrate --user"),
         (("demo", "--law", "spring"), "--law"),
+        (("teleop", "--sim", "--haptic-rate", "300"), "--haptic-rate"),
     ],
 )
 def test_bad_usage_exits_2_with_a_hint(args: tuple[str, ...], needle: str) -> None:

@@ -4,7 +4,10 @@
    HGlove, seed 001 §3.2), or loads ``--operator FILE``;
 2. runs the bilateral session (operator -> HGlove -> synergy port -> simulated SoftHand ->
    interaction torque observer -> force law -> HGlove -> operator) over the grasp benchmark of
-   seed 002 §III-B: 8 objects x 10 trials, each scored 0 / 0.5 / 1;
+   seed 002 §III-B: 8 objects x 10 trials, each scored 0 / 0.5 / 1. The SoftHand's motor loop
+   runs at 1 kHz; the haptic side (operator, master, port) at ``--haptic-rate``, 500 Hz by
+   default, which keeps the 80 trials under 3 minutes on 2 cores (about 100 s; 155 s at
+   1 kHz);
 3. prints the score table and writes ``OUT/demo/report.json``, ``sigma.png`` (sigma
    trajectories of each object's first trial), ``forces.png`` (fingertip force arrows in each
    finger's plane, coloured by closure, like seed 002 Fig. 8) and ``scores.png``.
@@ -38,10 +41,14 @@ def demo(
     ] = None,
     law: Annotated[str, typer.Option(help="Force law: impedance | brygo.")] = "impedance",
     trials: Annotated[int, typer.Option(help="Trials per object.")] = 10,
+    haptic_rate: Annotated[
+        int,
+        typer.Option(help="Rate of the haptic side (Hz); the SoftHand's motor loop runs at 1000."),
+    ] = 500,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:
     """Calibrate a simulated operator and teleoperate the SoftHand through the grasp benchmark."""
-    from handsdvi.cli.teleop import _print_summary
+    from handsdvi.cli.teleop import _print_summary, haptic_decimation
     from handsdvi.cli.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
     from handsdvi.control.force_laws import law_names
     from handsdvi.sim.operator import profile_for_user
@@ -55,6 +62,7 @@ def demo(
     if out.exists() and not out.is_dir():
         raise DataError(f"--out: {out} is not a directory")
     master = "hglove"
+    decimation = haptic_decimation(haptic_rate)
     if operator is not None:
         cal = load_calibration(operator)
         profile = profile_for_user(cal.user)
@@ -65,7 +73,9 @@ def demo(
             cal = calibrate_operator(profile, "full", master)
         procedure = "full"
     identified_model(progress=not json)
-    bench = run_teleop_benchmark(cal, profile, law, master, trials, progress=not json)
+    bench = run_teleop_benchmark(
+        cal, profile, law, master, trials, progress=not json, haptic_decimation=decimation
+    )
     dest = out / "demo"
     dest.mkdir(parents=True, exist_ok=True)
     figures = {
@@ -80,6 +90,7 @@ def demo(
         "user": cal.user,
         "index_length": profile.index_length,
         "calibration": procedure,
+        "haptic_rate": haptic_rate,
         **bench.summary(),
         "figures": figures,
     }

@@ -72,6 +72,22 @@ def calibrate(
     )
 
 
+def haptic_decimation(rate: int) -> int:
+    """SoftHand periods (1 ms) per haptic period for ``--haptic-rate`` (Hz).
+
+    Raises
+    ------
+    DataError
+        A rate that does not divide 1000 Hz.
+    """
+    if rate < 1 or rate > 1000 or 1000 % rate:
+        raise DataError(
+            f"--haptic-rate: expected a divisor of the SoftHand's 1000 Hz (1000, 500, 250, ...), "
+            f"got {rate}"
+        )
+    return 1000 // rate
+
+
 def load_or_calibrate(operator: Path | None, user: str, master: str) -> tuple[Any, Any]:
     """The operator's calibration (a file, or a fresh simplified one) and profile."""
     from handsdvi.sim.operator import profile_for_user
@@ -97,6 +113,9 @@ def teleop(
     ] = None,
     user: Annotated[str, typer.Option(help="Operator when no --operator file.")] = "operator",
     trials: Annotated[int, typer.Option(help="Benchmark trials per object.")] = 10,
+    haptic_rate: Annotated[
+        int, typer.Option(help="Rate of the haptic side (Hz); the SoftHand runs at 1000.")
+    ] = 1000,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
     plot: Annotated[Path | None, typer.Option(help="Directory for the PNG figures.")] = None,
 ) -> None:
@@ -115,23 +134,26 @@ def teleop(
     if scenario not in SCENARIOS:
         raise DataError(f"--scenario: expected one of {SCENARIOS}, got {scenario!r}")
     make_master(master)
+    decimation = haptic_decimation(haptic_rate)
     if plot is not None and not plot.is_dir():
         raise DataError(f"--plot: directory {plot} does not exist; create it first")
     cal, profile = load_or_calibrate(operator, user, master)
     progress = not json
     summary: dict[str, Any] = {"scenario": scenario, "law": law, "master": master,
-                               "user": cal.user}  # fmt: skip
+                               "user": cal.user, "haptic_rate": haptic_rate}  # fmt: skip
     if scenario == "benchmark":
         from handsdvi.sim.teleop_benchmark import run_teleop_benchmark
 
-        bench = run_teleop_benchmark(cal, profile, law, master, trials, progress=progress)
+        bench = run_teleop_benchmark(
+            cal, profile, law, master, trials, progress=progress, haptic_decimation=decimation
+        )
         runs = bench.example_runs
         summary.update(bench.summary())
     elif scenario == "balls":
-        runs = run_balls(cal, profile, law, master, progress=progress)
+        runs = run_balls(cal, profile, law, master, progress=progress, decimation=decimation)
         summary["runs"] = {r.name: r.metrics for r in runs}
     else:
-        runs = run_deviate(cal, profile, law, master, progress=progress)
+        runs = run_deviate(cal, profile, law, master, progress=progress, decimation=decimation)
         summary["runs"] = {r.name: r.metrics for r in runs}
     if plot is not None:
         from handsdvi.cli.teleop_plots import plot_force_arrows, plot_scores, plot_sigma

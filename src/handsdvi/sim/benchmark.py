@@ -35,8 +35,9 @@ against the hand's rubber-like pads.
   on its end. Matte polycarbonate.
 * ``screwdriver``: cylinder 3.5 cm in diameter, 10 cm tall, 0.10 kg, 0.8. The handle,
   standing on its end; the 6 mm shaft, above, is left out but its mass counted. TPE grip.
-* ``spray-bottle``: box 4 x 14 x 4 cm, 0.25 kg, 0.6. The body of a full 200 ml trigger
-  sprayer (the trigger head above the hand). Waxy HDPE.
+* ``spray-bottle``: box 4 x 14 x 4 cm, 0.25 kg, 0.7. The body of a full 200 ml trigger
+  sprayer (the trigger head above the hand). Textured HDPE; at 0.6 (smooth, waxy HDPE) it
+  was lost in transit in 2 of 10 teleoperated trials.
 * ``cup``: cylinder 7 cm in diameter, 12 cm tall, 0.30 kg, 0.8. A tall, empty stoneware mug
   without its handle. Matte glaze (the glossy ``mug-full`` preset has 0.5).
 * ``sponge`` (compliant, 250 N/m): box 6 x 10 x 4 cm, 0.04 kg, 1.0. A damp dish sponge on
@@ -164,7 +165,7 @@ BENCHMARK_OBJECTS: Mapping[str, ObjectSpec] = MappingProxyType(
         "pliers": _standing("pliers", "box", (0.0075, 0.06, 0.02), 0.22, 0.7),
         "phone-charger": _standing("phone-charger", "box", (0.012, 0.035, 0.022), 0.05, 0.8),
         "screwdriver": _standing("screwdriver", "cylinder", (0.0175, 0.05), 0.10, 0.8),
-        "spray-bottle": _standing("spray-bottle", "box", (0.02, 0.07, 0.02), 0.25, 0.6),
+        "spray-bottle": _standing("spray-bottle", "box", (0.02, 0.07, 0.02), 0.25, 0.7),
         "cup": _standing("cup", "cylinder", (0.035, 0.06), 0.30, 0.8),
         "sponge": _standing("sponge", "box", (0.03, 0.05, 0.02), 0.04, 1.0, 250.0),
         "t-shirt": _standing("t-shirt", "cylinder", (0.03, 0.07), 0.18, 0.9, 800.0),

@@ -65,12 +65,20 @@ def run_teleop_trial(
     master: str = "hglove",
     seed: int = 0,
     record: bool = False,
+    haptic_decimation: int = 1,
 ) -> tuple[float, str, ScenarioRun | None, float]:
     """One teleoperated trial: ``(score, outcome, run or None, simulated seconds)``."""
     setup = trial_setup(name, trial, seed)
     sc = setup.script
     session = TeleopSession(
-        cal, profile, law, master, setup.obj, transport=True, seed=setup.noise_seed
+        cal,
+        profile,
+        law,
+        master,
+        setup.obj,
+        transport=True,
+        seed=setup.noise_seed,
+        haptic_decimation=haptic_decimation,
     )
     sim = session.rig.sim
     grasp = GraspIntent(profile, [Grasp(1.0, 0.0, 0.0, "power")], 1.0, 1.0, 0.0, 0.0)
@@ -106,8 +114,12 @@ def run_teleop_benchmark(
     seed: int = 0,
     progress: bool = False,
     objects: list[str] | None = None,
+    haptic_decimation: int = 1,
 ) -> TeleopBenchmark:
-    """Seed 002 §III-B through the port: every object ``n_trials`` times (trial 0 recorded)."""
+    """Seed 002 §III-B through the port: every object ``n_trials`` times (trial 0 recorded).
+
+    ``haptic_decimation``: the haptic side runs every this many 1 ms SoftHand periods.
+    """
     if isinstance(n_trials, bool) or not isinstance(n_trials, int) or n_trials < 1:
         raise DataError(f"trials: expected an integer >= 1, got {n_trials!r}")
     names = list(BENCHMARK_OBJECTS) if objects is None else list(objects)
@@ -118,7 +130,7 @@ def run_teleop_benchmark(
         for name in names:
             for i in range(n_trials):
                 score, outcome, run, t_sim = run_teleop_trial(
-                    cal, profile, name, i, law, master, seed, record=i == 0
+                    cal, profile, name, i, law, master, seed, i == 0, haptic_decimation
                 )
                 out.scores.setdefault(name, []).append(score)
                 out.outcomes.setdefault(name, []).append(outcome)

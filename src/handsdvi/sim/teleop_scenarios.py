@@ -151,6 +151,7 @@ def run_balls(
     master: str = "hglove",
     diameters: tuple[float, ...] = BALL_DIAMETERS,
     progress: bool = False,
+    decimation: int = 1,
 ) -> list[ScenarioRun]:
     """Seed 002 §IV-A: close on balls of several diameters; measure the force directions."""
     runs = []
@@ -161,7 +162,7 @@ def run_balls(
             if not (math.isfinite(d) and 0.02 <= d <= 0.14):
                 raise DataError(f"ball diameter: expected 0.02-0.14 m, got {d}")
             obj = _ball(d)
-            s = TeleopSession(cal, profile, law, master, obj)
+            s = TeleopSession(cal, profile, law, master, obj, haptic_decimation=decimation)
             rec = run_session(s, intent, intent.duration)
             run = ScenarioRun(obj.name, {"name": obj.name, "diameter": d}, rec)
             t_squeeze_end = intent.phases[0] + intent.phases[1]
@@ -195,6 +196,7 @@ def run_deviate(
     law: str = "impedance",
     master: str = "hglove",
     progress: bool = False,
+    decimation: int = 1,
 ) -> list[ScenarioRun]:
     """A push lifts the index off the PC1 path; measure how far it goes and the restoring force."""
     intent = GraspIntent(profile, [Grasp(0.5, 0.0, 0.0, "half")], 1.0, 3.0, 0.0, 0.0)
@@ -206,7 +208,7 @@ def run_deviate(
 
     bar, task = _progress(progress, 1, f"deviate, {law}")
     try:
-        s = TeleopSession(cal, profile, law, master, None)
+        s = TeleopSession(cal, profile, law, master, None, haptic_decimation=decimation)
         rec = run_session(s, intent, 3.5, f_ext)
         bar.update(task, completed=1)
     finally:
