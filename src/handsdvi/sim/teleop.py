@@ -186,7 +186,7 @@ class TeleopSession:
         self.fault = None
 
     def _read_master(self) -> tuple[FloatArray, FloatArray] | None:
-        self.worn.solve(self.operator.fingertips())
+        self.worn.track(self.operator.fingertips())
         q = self.worn.q
         if self.encoder_fault is not None:
             q[1] = self.encoder_fault  # a corrupted reading, as a broken encoder would give

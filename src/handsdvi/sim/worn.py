@@ -92,13 +92,7 @@ class WornExoskeleton:
         """Damped least-squares iterations on targets (..., m, 3) from postures (..., m, k)."""
         for _ in range(iterations):
             p, J = self._stack.tips_and_jacobians(q)  # (..., m, 3), (..., m, 3, k)
-            JT = np.swapaxes(J, -1, -2)
-            A = J @ JT + self._lam2 * self._eye
-            dq = (JT @ np.linalg.solve(A, (target - p)[..., None]))[..., 0]
-            if self._k0 > 0 and self._k > 3:
-                pull = self._k0 * (self._home - q)
-                dq += pull - (JT @ np.linalg.solve(A, J @ pull[..., None]))[..., 0]
-            q = np.clip(q + dq, self._lo, self._hi)
+            q, _ = self._update(target, q, p, J)
         return q
 
     def solve(self, X: FloatArray, iterations: int | None = None) -> float:
@@ -112,17 +106,38 @@ class WornExoskeleton:
         q = self._q
         for _ in range(max(n_it, 1)):
             p, J = self._stack.tips_and_jacobians(q)
-            e = target - p
-            JT = np.swapaxes(J, -1, -2)
-            A = J @ JT + self._lam2 * self._eye
-            dq = (JT @ np.linalg.solve(A, e[..., None]))[..., 0]
-            if self._k0 > 0 and self._k > 3:
-                pull = self._k0 * (self._home - q)
-                dq += pull - (JT @ np.linalg.solve(A, J @ pull[..., None]))[..., 0]
-            q = np.clip(q + dq, self._lo, self._hi)
+            q, e = self._update(target, q, p, J)
         self._q = q
         self.residual = float(np.sqrt(np.max(np.einsum("ij,ij->i", e, e))))
         return self.residual
+
+    def track(self, X: FloatArray) -> float:
+        """One damped least-squares step towards tips ``X`` (9,) from the master's last reading.
+
+        Linearises about the posture the master read last (its own forward kinematics, no new
+        evaluation): the 1 kHz tracking step of a worn device. Returns the residual of that
+        reading (m).
+        """
+        q, p, J = self.master.finger_kinematics()
+        self._q, e = self._update(X.reshape(self._m, 3), q, p, J)
+        self.residual = float(np.sqrt(np.max(np.einsum("ij,ij->i", e, e))))
+        return self.residual
+
+    def _update(
+        self, target: FloatArray, q: FloatArray, p: FloatArray, J: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """One damped least-squares update; returns the new posture and the tip error.
+
+        ``q`` (..., m, k), tips ``p`` (..., m, 3), Jacobians ``J`` (..., m, 3, k).
+        """
+        e = target - p
+        JT = np.swapaxes(J, -1, -2)
+        A = J @ JT + self._lam2 * self._eye
+        dq = (JT @ np.linalg.solve(A, e[..., None]))[..., 0]
+        if self._k0 > 0 and self._k > 3:
+            pull = self._k0 * (self._home - q)
+            dq += pull - (JT @ np.linalg.solve(A, J @ pull[..., None]))[..., 0]
+        return np.clip(q + dq, self._lo, self._hi), e
 
     def solve_many(self, X: FloatArray, iterations: int = 12) -> tuple[FloatArray, FloatArray]:
         """Device postures for many fingertip vectors at once (from the home posture).

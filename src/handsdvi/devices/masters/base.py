@@ -441,6 +441,15 @@ class ExoskeletonMaster(Master):
         p = self._stack.tip_positions(self._per_finger(q))  # (..., m, 3)
         return p.reshape(*q.shape[:-1], 3 * self._m)
 
+    def finger_kinematics(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The latest reading's posture (m, k), tips (m, 3) and Jacobian blocks (m, 3, k).
+
+        Read-only views of what :meth:`read` computed (no new kinematics): for a caller that
+        linearises about the reading, such as a simulated wearer's inverse kinematics.
+        """
+        tips, J = self._blocks(self._q)
+        return self._per_finger(self._q), tips, J
+
     def _blocks(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Tips (..., m, 3) and Jacobian blocks (..., m, 3, k); one posture's are cached."""
         single = q.shape == (self._n,)
