@@ -20,6 +20,7 @@ from rich.table import Table
 
 from handsdvi._atomic import atomic_write
 from handsdvi.cli.output import console, print_json
+from handsdvi.cli.plots import plot_target
 from handsdvi.errors import DataError, HandsDviWarning
 from handsdvi.grasp import (
     Grasp,
@@ -241,9 +242,7 @@ def plot_grasp(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    target = plot_target(path)
     fig = plt.figure(figsize=(12, 5.5), constrained_layout=True)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     frames = grasp.hand.segment_frames(grasp.q)

@@ -13,6 +13,20 @@ from handsdvi.errors import DataError
 from handsdvi.synergy import SynergyBasis
 
 
+def plot_target(path: str | os.PathLike[str]) -> Path:
+    """The destination of a ``--plot`` figure; its directory must exist.
+
+    Raises
+    ------
+    DataError
+        The directory does not exist.
+    """
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    return target
+
+
 def plot_basis(
     basis: SynergyBasis, path: str | os.PathLike[str], title: str = "", n_synergies: int = 3
 ) -> Path:
@@ -38,9 +52,7 @@ def plot_basis(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    target = plot_target(path)
     m = min(n_synergies, basis.n_components)
     fig, axes = plt.subplots(
         1, 1 + m, figsize=(4.2 * (1 + m), 4.2 + 0.08 * basis.n_dims), constrained_layout=True
@@ -86,9 +98,7 @@ def plot_observer(res: Any, path: str | os.PathLike[str], title: str = "") -> Pa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    target = plot_target(path)
     fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True, constrained_layout=True)
     ax[0].plot(res.t, res.u, color="tab:blue")
     ax[0].set_ylabel("closure command")

@@ -9,16 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from handsdvi.errors import DataError
+from handsdvi.cli.plots import plot_target
 
 __all__ = ["plot_force_arrows", "plot_scores", "plot_sigma"]
-
-
-def _figure_target(path: str | os.PathLike[str]) -> Path:
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
-    return target
 
 
 def _save(fig: Any, target: Path) -> Path:
@@ -43,7 +36,7 @@ def _pyplot() -> Any:
 
 def plot_sigma(runs: Sequence[Any], path: str | os.PathLike[str], title: str = "") -> Path:
     """Master closure, command, slave closure and interaction torque of each run (PNG)."""
-    target = _figure_target(path)
+    target = plot_target(path)
     plt = _pyplot()
     fig, axes = plt.subplots(
         len(runs), 1, figsize=(8, 2.6 * len(runs) + 0.6), squeeze=False, constrained_layout=True
@@ -72,7 +65,7 @@ def plot_force_arrows(
     Like seed 002 Fig. 8: one panel per finger (columns) and run (rows); arrows every
     ``every`` steps of contact, colour = the master's closure.
     """
-    target = _figure_target(path)
+    target = plot_target(path)
     plt = _pyplot()
     fingers = ("thumb", "index", "middle")
     fig, axes = plt.subplots(
@@ -108,7 +101,7 @@ def plot_scores(
     scores: Mapping[str, Sequence[float]], path: str | os.PathLike[str], title: str = ""
 ) -> Path:
     """Mean grasp score per object with the count of completed trials (PNG)."""
-    target = _figure_target(path)
+    target = plot_target(path)
     plt = _pyplot()
     names = list(scores)
     means = [float(np.mean(scores[n])) for n in names]

@@ -98,6 +98,7 @@ import numpy as np
 from handsdvi.control.disturbance import HandModel
 from handsdvi.errors import DataError
 from handsdvi.sim.objects import ObjectKind, ObjectSpec
+from handsdvi.sim.profiles import minimum_jerk
 from handsdvi.sim.softhand_model import HAND_X_RANGE, HAND_Z0, PALM_SURFACE_Z
 from handsdvi.sim.softhand_scenarios import DT, _progress, identified_model, make_rig
 from handsdvi.sim.softhand_sim import SoftHandSim
@@ -188,12 +189,6 @@ def _time(name: str, t: float) -> float:
     if not math.isfinite(tf):
         raise DataError(f"{name}: expected a finite time (s), got {t}")
     return tf
-
-
-def _min_jerk(s: float) -> float:
-    """Quintic minimum-jerk profile ``10 s^3 - 15 s^4 + 6 s^5`` of ``s`` clipped to [0, 1]."""
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
 # ---------------------------------------------------------------------- the script
@@ -318,8 +313,8 @@ class BenchmarkScript:
             ``t`` is not finite.
         """
         t = _time("wrist: t", t)
-        z = HAND_Z0 + self.lift * _min_jerk((t - self.t_lift_start) / self.t_lift)
-        x = self.transport * _min_jerk((t - self.t_lift_end) / self.t_transport)
+        z = HAND_Z0 + self.lift * minimum_jerk((t - self.t_lift_start) / self.t_lift)
+        x = self.transport * minimum_jerk((t - self.t_lift_end) / self.t_transport)
         return (x, z)
 
     def intent(self, t: float) -> float:

@@ -69,6 +69,7 @@ from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 from handsdvi.kinematics.chain import ChainStack
 from handsdvi.kinematics.paradigmatic import JOINT_NAMES_20, ParadigmaticHand
+from handsdvi.sim.profiles import minimum_jerk
 
 __all__ = [
     "FINGERS",
@@ -83,7 +84,6 @@ __all__ = [
     "RecordedIntent",
     "SimulatedOperator",
     "hand_length_for_index",
-    "minimum_jerk",
     "operator_roster",
     "profile_for_user",
 ]
@@ -154,12 +154,6 @@ IP 25), its tip 4.5-5.5 cm from the index tip."""
 
 Q_SPREAD = _posture({"I_ABD": 10, "M_ABD": 0, "R_ABD": 10, "L_ABD": 15, "T_ABD": 10})
 """Finger spread per unit ``s`` (degrees of abduction away from the middle finger)."""
-
-
-def minimum_jerk(s: float) -> float:
-    """Minimum-jerk profile ``10 s^3 - 15 s^4 + 6 s^5`` of ``s`` clipped to [0, 1]."""
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
 @dataclass(frozen=True)

@@ -128,6 +128,7 @@ from handsdvi.sim.emg_generator import (
     synthesise_emg,
 )
 from handsdvi.sim.objects import ObjectSpec, preset
+from handsdvi.sim.profiles import minimum_jerk
 from handsdvi.sim.softhand_model import HAND_Z0
 from handsdvi.sim.softhand_scenarios import (
     DT,
@@ -437,8 +438,7 @@ class MugResult:
 
 def _lift_height(t: float) -> float:
     """Hand height (m): grasp height, then a quintic (minimum-jerk) rise by LIFT_HEIGHT."""
-    s = min(max((t - _T_LIFT_START) / T_LIFT, 0.0), 1.0)
-    return HAND_Z0 + LIFT_HEIGHT * s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
+    return HAND_Z0 + LIFT_HEIGHT * minimum_jerk((t - _T_LIFT_START) / T_LIFT)
 
 
 def run_mug(
