@@ -5,6 +5,10 @@ law), SoftHand (motor loop, observer, MuJoCo), in contact with an 8 cm ball. Tar
 time (median step <= 200 us). Measured with the haptic side at 1 kHz and at 500 Hz (the SoftHand
 always at 1 kHz). Baseline, same run: the SoftHand's own 1 kHz step (motor loop + MuJoCo)
 alone, the floor of any closed loop.
+
+A second figure is the loop a deployment runs, without the simulated person: the master's
+encoder readings (recorded from the session) go in, and master reading, port (both channels),
+SoftHand and rendering run, as they would with a real operator in the exoskeleton.
 """
 
 from __future__ import annotations
@@ -32,8 +36,44 @@ def _session(master: str, decimation: int) -> tuple[TeleopSession, np.ndarray]:
     return s, g(2.0)
 
 
+def _control_loop(s: TeleopSession, n: int = 500) -> functools.partial[None]:
+    """One step of the loop without the simulated person, replaying recorded encoders."""
+    readings = []
+    q = s.operator.q.copy()
+    for _ in range(n):
+        s.step(q)
+        readings.append(s.master.read().q)
+    k = [0]
+    master, port, slave, loop = s.master, s.port, s.rig.slave, s.rig.loop
+
+    def step() -> None:
+        master.set_encoders(readings[k[0] % n])
+        k[0] += 1
+        m = master.read()
+        slave.command(port.position(m.X))
+        slave.step()
+        F = port.force(loop.tau_int, slave.measurement.q / slave.q_closed)
+        master.render(F, m.q)
+        master.step()
+
+    return functools.partial(step)
+
+
 def main() -> list[str]:
     rows = []
+    s, _ = _session("hglove", 1)
+    ours = measure("master + port + SoftHand step", _control_loop(s), calls=4000)
+    base = measure("SoftHand slave step alone", s.rig.slave.step, calls=3000)
+    rtf = 1e-3 / float(np.mean(ours.samples))
+    print(f"  real-time factor {rtf:.1f}x (control loop, hglove)")
+    rows.append(
+        report(
+            f"bilateral control loop without the simulated person (HGlove readings in, port, "
+            f"SoftHand, rendering), 1 kHz; {rtf:.1f}x real time (mean step)",
+            ours,
+            base,
+        )
+    )
     for master, decimation in (("hglove", 1), ("hglove", 2), ("hexotrac", 1)):
         s, q = _session(master, decimation)
         rate = f"{1000 // decimation} Hz haptics"
