@@ -9,6 +9,7 @@ import sys
 sys.path.insert(0, os.path.dirname(__file__))
 
 import bench_grasp
+import bench_mapping
 import bench_port
 import bench_softhand
 import bench_synergy
@@ -18,7 +19,7 @@ import bench_teleop
 def main() -> None:
     print(f"python {platform.python_version()}, {platform.machine()}, {os.cpu_count()} cores\n")
     rows = bench_synergy.main() + bench_softhand.main() + bench_port.main() + bench_teleop.main()
-    rows += bench_grasp.main()
+    rows += bench_grasp.main() + bench_mapping.main()
     print("\n| benchmark | median | p99 | baseline median (same run) | ratio |")
     print("|---|---|---|---|---|")
     for r in rows:

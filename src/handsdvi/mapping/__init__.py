@@ -1,0 +1,24 @@
+"""Mapping paradigmatic-hand postures and synergies onto robot hands of any kinematics."""
+
+from handsdvi.mapping.auto import robot_synergies
+from handsdvi.mapping.base import HUMAN_OPEN, HandMapping, HandPair, make_mapping, mapping_names
+from handsdvi.mapping.fingertip import FingertipMapping
+from handsdvi.mapping.joint import JointMapping, auto_table
+from handsdvi.mapping.robot import ChainHand, RobotHand
+from handsdvi.mapping.virtual_object import VirtualSphereMapping, sphere_matrix
+
+__all__ = [
+    "HUMAN_OPEN",
+    "ChainHand",
+    "FingertipMapping",
+    "HandMapping",
+    "HandPair",
+    "JointMapping",
+    "RobotHand",
+    "VirtualSphereMapping",
+    "auto_table",
+    "make_mapping",
+    "mapping_names",
+    "robot_synergies",
+    "sphere_matrix",
+]

@@ -1,0 +1,172 @@
+"""The mapping interface: paradigmatic human hand postures -> robot hand joint positions.
+
+A :class:`HandMapping` maps a posture ``q_h`` (20,) of the 20-DoF paradigmatic hand
+(:class:`~handsdvi.kinematics.paradigmatic.ParadigmaticHand`) to a robot posture ``q_r`` (n,)
+within the robot's limits (seed 000 slides 2-5: the high level speaks the human hand's
+synergies; the mapping carries them onto whatever hand is below). Subclasses with a ``name``
+register themselves (:func:`make_mapping`), so a new mapping needs no change elsewhere.
+
+All mappings share a calibration of the two hands against each other (:class:`HandPair`):
+the human and robot *reference* postures (the open hands), the fingertips there, and the
+similarity that best carries the human open-hand fingertips onto the robot's (Procrustes /
+Kabsch with scale, Umeyama 1991): ``x_r ~ s R (x_h - c_h) + c_r``. It aligns the two palm
+frames whatever their conventions, and scales for hand size.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from handsdvi.errors import DataError, ModelError
+from handsdvi.kinematics.chain import ChainStack
+from handsdvi.kinematics.paradigmatic import FINGER_NAMES, ParadigmaticHand
+from handsdvi.mapping.robot import RobotHand
+
+__all__ = ["HUMAN_OPEN", "HandMapping", "HandPair", "make_mapping", "mapping_names"]
+
+FloatArray = NDArray[np.float64]
+
+_REGISTRY: dict[str, type[HandMapping]] = {}
+
+
+def _human_open() -> FloatArray:
+    q = np.zeros(20)
+    for f in range(1, 5):  # slightly flexed fingers, thumb a little opposed (degrees)
+        q[4 * f + 1 : 4 * f + 4] = np.radians([10.0, 10.0, 5.0])
+    q[0:4] = np.radians([25.0, -10.0, 10.0, 10.0])
+    q.setflags(write=False)
+    return q
+
+
+HUMAN_OPEN = _human_open()
+"""The human reference posture: a relaxed open hand (20-DoF, rad)."""
+
+
+class HandPair:
+    """The human hand, a robot hand, and the similarity between their open-hand fingertips.
+
+    Parameters
+    ----------
+    robot : RobotHand
+    human : ParadigmaticHand, optional
+        Default a 0.19 m, 20-DoF hand.
+    q_robot_open : array_like, optional
+        The robot's reference (open) posture; default 0 clipped to the limits.
+
+    Raises
+    ------
+    ModelError
+        The robot's fingers do not span a plane (fewer than 3 fingertips not on a line: the
+        palm frames cannot be aligned from fingertips; give the palm frame in a hand file).
+    """
+
+    def __init__(
+        self,
+        robot: RobotHand,
+        human: ParadigmaticHand | None = None,
+        q_robot_open: ArrayLike | None = None,
+    ) -> None:
+        self.robot = robot
+        self.human = human if human is not None else ParadigmaticHand()
+        if self.human.variant != "20dof":
+            raise DataError("human: the mappings work on the 20-DoF paradigmatic hand")
+        self.ids = [FINGER_NAMES.index(f) for f in robot.human_fingers]
+        self._stack = ChainStack([self.human.chains[f] for f in robot.human_fingers])
+        lo, hi = robot.lower, robot.upper
+        q0 = np.zeros(lo.size) if q_robot_open is None else np.asarray(q_robot_open, float)
+        self.q_robot_open = np.clip(q0, lo, hi)
+        self.q_human_open = np.array(HUMAN_OPEN)
+        Xh = self.human.fingertips(self.q_human_open)[self.ids]  # (m, 3)
+        Xr = robot.fingertip_positions(self.q_robot_open)
+        self.s, self.R, self.c_h, self.c_r = _similarity(Xh, Xr)
+
+    def human_tips(self, q_h: FloatArray) -> FloatArray:
+        """The human fingertips (m, 3) that the robot's fingers stand for."""
+        return self._stack.tip_positions(q_h.reshape(5, 4)[self.ids])
+
+    def to_robot(self, X_h: FloatArray) -> FloatArray:
+        """Human fingertip points (..., 3) carried into the robot's palm frame and scale."""
+        return np.asarray(self.s * (X_h - self.c_h) @ self.R.T + self.c_r)
+
+
+def _similarity(A: FloatArray, B: FloatArray) -> tuple[float, FloatArray, FloatArray, FloatArray]:
+    """Scale, rotation and centroids with ``B ~ s R (A - cA) + cB`` (Umeyama 1991)."""
+    cA, cB = A.mean(axis=0), B.mean(axis=0)
+    A0, B0 = A - cA, B - cB
+    m = A.shape[0]
+    if m < 2:
+        return 1.0, np.eye(3), cA, cB
+    H = B0.T @ A0 / m
+    U, S, Vt = np.linalg.svd(H)
+    d = np.sign(np.linalg.det(U @ Vt)) or 1.0
+    D = np.diag([1.0, 1.0, d])
+    var_A = float(np.sum(A0 * A0) / m)
+    if var_A <= 1e-12:
+        raise ModelError("the human reference fingertips coincide; cannot scale the mapping")
+    if m < 3 or S[1] < 1e-6 * max(S[0], 1e-300):
+        # two fingers (or collinear tips): the rotation about their line is undetermined;
+        # keep the frames' own orientation and only scale
+        spread_B = float(np.sqrt(np.sum(B0 * B0) / m))
+        return spread_B / np.sqrt(var_A), np.eye(3), cA, cB
+    R = U @ D @ Vt
+    s = float(np.trace(np.diag(S) @ D) / var_A)
+    return s, R, cA, cB
+
+
+class HandMapping(ABC):
+    """Human posture -> robot posture; subclasses with a ``name`` register themselves."""
+
+    name: ClassVar[str] = ""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.name:
+            _REGISTRY[cls.name] = cls
+
+    def __init__(self, pair: HandPair) -> None:
+        self.pair = pair
+        self.robot = pair.robot
+
+    @abstractmethod
+    def map(self, q_h: FloatArray, out: FloatArray | None = None) -> FloatArray:
+        """The robot posture (n,) for the human posture ``q_h`` (20,), within limits."""
+
+    def map_many(self, Q_h: ArrayLike) -> FloatArray:
+        """Map postures (N, 20) in order (stateful mappings are warm-started along them)."""
+        Q = np.asarray(Q_h, dtype=np.float64)
+        if Q.ndim != 2 or Q.shape[1] != 20 or not np.all(np.isfinite(Q)):
+            raise DataError(
+                f"postures: expected a finite (N, 20) array of paradigmatic postures, got "
+                f"shape {Q.shape}"
+            )
+        out = np.empty((Q.shape[0], self.robot.lower.size))
+        for i in range(Q.shape[0]):
+            self.map(Q[i], out[i])
+        return out
+
+    def reset(self) -> None:  # noqa: B027 (a default that stateless mappings keep)
+        """Forget any warm start (stateless mappings: nothing to do)."""
+
+
+def mapping_names() -> tuple[str, ...]:
+    """Names of the registered mappings."""
+    return tuple(sorted(_REGISTRY))
+
+
+def make_mapping(name: str, pair: HandPair, **params: Any) -> HandMapping:
+    """Build the registered mapping ``name``.
+
+    Raises
+    ------
+    DataError
+        Unknown name (the message lists the known ones).
+    """
+    try:
+        cls = _REGISTRY[name]
+    except KeyError:
+        raise DataError(f"unknown mapping {name!r}; expected one of {mapping_names()}") from None
+    return cls(pair, **params)
