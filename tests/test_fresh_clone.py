@@ -28,4 +28,5 @@ def test_make_demo_and_make_test_on_a_fresh_clone(tmp_path: Path) -> None:
             ["make", target], cwd=clone, env=env, capture_output=True, text=True, timeout=1500
         )
         assert r.returncode == 0, f"make {target} failed:\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}"
-    assert (clone / "out" / "cartesian.npz").is_file()
+    report = clone / "out" / "demo" / "report.json"
+    assert report.is_file() and "mean_score" in report.read_text()
