@@ -9,11 +9,15 @@ simulated person at one end and a simulated SoftHand at the other:
    (:class:`~handsdvi.sim.worn.WornExoskeleton`);
 3. position channel: fingertips -> ``sigma_m = S_x^-1 (X - mean)`` -> closure, clamped,
    rate-limited (:class:`~handsdvi.control.port.SynergyPort`) -> the SoftHand's reference;
-4. the SoftHand's 1 kHz motor loop runs one period and its observer estimates ``tau_int``
-   (:func:`~handsdvi.sim.softhand_scenarios.make_rig`);
-5. force channel: the force law's ``z`` -> ``F = S_x^-T z`` -> ``tau = J_a^T F`` saturated by
-   the master (:meth:`ExoskeletonMaster.render`); what the actuated joints produce is the force
-   felt at step 1 of the next period.
+4. force channel, on the interaction torque the SoftHand's observer estimated in its last
+   period: the force law's ``z`` -> ``F = S_x^-T z`` -> ``tau = J_a^T F`` saturated by the
+   master (:meth:`ExoskeletonMaster.render`); what the actuated joints produce is the force
+   felt at step 1 of the next period;
+5. the SoftHand's 1 kHz motor loop runs one period on the new reference
+   (:func:`~handsdvi.sim.softhand_scenarios.make_rig`).
+
+Steps 1-4 (the haptic side) may run at a lower rate than the SoftHand
+(``haptic_decimation``); the reference and the force are held in between.
 
 Safety (the master side; the SoftHand's own supervisor guards its motor). A master reading
 that is not finite or lies outside the mechanical range (an encoder fault) trips the session's
