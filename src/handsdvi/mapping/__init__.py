@@ -3,12 +3,14 @@
 from handsdvi.mapping.auto import robot_synergies
 from handsdvi.mapping.base import HUMAN_OPEN, HandMapping, HandPair, make_mapping, mapping_names
 from handsdvi.mapping.fingertip import FingertipMapping
+from handsdvi.mapping.imported import ActuatedHand
 from handsdvi.mapping.joint import JointMapping, auto_table
 from handsdvi.mapping.robot import ChainHand, RobotHand
 from handsdvi.mapping.virtual_object import VirtualSphereMapping, sphere_matrix
 
 __all__ = [
     "HUMAN_OPEN",
+    "ActuatedHand",
     "ChainHand",
     "FingertipMapping",
     "HandMapping",
