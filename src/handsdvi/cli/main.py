@@ -12,7 +12,7 @@ import warnings
 import typer
 
 from handsdvi import __version__
-from handsdvi.cli import demo, grasp, hands, main_job, softhand, synergies, teleop
+from handsdvi.cli import arm, demo, grasp, hands, main_job, softhand, synergies, teleop
 from handsdvi.cli.output import err_console
 from handsdvi.errors import HandsDviError, HandsDviWarning
 
@@ -27,6 +27,7 @@ app.add_typer(synergies.app, name="synergies")
 app.add_typer(softhand.app, name="softhand")
 app.add_typer(grasp.app, name="grasp")
 app.add_typer(hands.app, name="hands")
+app.add_typer(arm.app, name="arm")
 synergies.app.command("demo")(demo.demo)
 app.command("demo")(main_job.demo)
 app.command("calibrate")(teleop.calibrate)
