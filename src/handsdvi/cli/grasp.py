@@ -58,16 +58,11 @@ METHODS = ("auto", "socp", "qp", "lp")
 def _hand(option: str) -> ParadigmaticHand:
     if option == "paradigmatic":
         return ParadigmaticHand()
-    if option.lower() == "softhand":
-        raise DataError(
-            "--hand softhand is not supported yet; use --hand paradigmatic or a hand file "
-            '({"model": "paradigmatic", "hand_length": 0.19}).'
-        )
     p = Path(option)
     if not p.is_file():
         raise DataError(
-            f"--hand: expected 'paradigmatic' or the path of a hand file, got {option!r} (no such "
-            "file)."
+            f"--hand: expected 'paradigmatic', 'softhand' or the path of a hand file, got "
+            f"{option!r} (no such file)."
         )
     return load_hand(p)
 
@@ -84,6 +79,21 @@ def _grasp(option: str, hand: ParadigmaticHand) -> tuple[Grasp, str | None]:
             f"{option!r} (no such file)."
         )
     return load_grasp(p, hand)
+
+
+def _softhand(option: str, weight: float) -> tuple[Grasp, np.ndarray]:
+    """The SoftHand closed on an object preset in MuJoCo, and its one synergy."""
+    from handsdvi.sim.objects import OBJECT_PRESETS
+    from handsdvi.sim.softhand_grasp import softhand_grasp, softhand_synergy
+
+    name = "ball-8cm" if option == "cherry" else option
+    if name not in OBJECT_PRESETS:
+        raise DataError(
+            f"--grasp: with --hand softhand, expected an object preset from "
+            f"{sorted(OBJECT_PRESETS)}, got {option!r}"
+        )
+    g = softhand_grasp(name, weight=weight)
+    return g, softhand_synergy(g.hand)
 
 
 def _basis(option: str | None, from_file: str | None) -> tuple[SynergyBasis, str]:
@@ -123,10 +133,14 @@ def _result_json(r: GraspResult) -> dict[str, Any]:
 @app.command("analyze")
 def analyze(
     hand: Annotated[
-        str, typer.Option(help="'paradigmatic' or a hand file (JSON/YAML).")
+        str, typer.Option(help="'paradigmatic', 'softhand' or a hand file (JSON/YAML).")
     ] = "paradigmatic",
     grasp: Annotated[
-        str, typer.Option(help="'cherry', 'ashtray' or a grasp file (JSON/YAML).")
+        str,
+        typer.Option(
+            help="'cherry', 'ashtray' or a grasp file; with --hand softhand an object preset "
+            "(default ball-8cm) the simulated hand closes on."
+        ),
     ] = "cherry",
     synergies: Annotated[
         int | None, typer.Option(help="Engage the first N synergies (default: all).")
@@ -141,6 +155,9 @@ def analyze(
         typer.Option(help="'syngrasp' (default), 'fallback' or a synergy basis file (.npz)."),
     ] = None,
     method: Annotated[str, typer.Option(help="auto | socp | qp | lp")] = "auto",
+    weight: Annotated[
+        float, typer.Option(help="--hand softhand: external force on the object (N), down.")
+    ] = 1.0,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
     plot: Annotated[
         Path | None, typer.Option(help="Draw the hand, forces, cones and costs (PNG).")
@@ -151,10 +168,18 @@ def analyze(
         raise DataError("--synergies and --sweep exclude each other; give one of them.")
     if method not in METHODS:
         raise DataError(f"--method: expected one of {METHODS}, got {method!r}.")
-    h = _hand(hand)
-    g, syn_file = _grasp(grasp, h)
-    b, source = _basis(basis, syn_file)
-    S = synergy_matrix(b, h)
+    if hand.lower() == "softhand":
+        if basis is not None:
+            raise DataError("--basis: the SoftHand has one synergy, its transmission; drop it")
+        g, S = _softhand(grasp, weight)
+        source = "softhand transmission (adaptive synergy)"
+        hand_doc: dict[str, Any] = {"model": "softhand", "joints": list(g.hand.joint_names)}
+    else:
+        h = _hand(hand)
+        g, syn_file = _grasp(grasp, h)
+        b, source = _basis(basis, syn_file)
+        S = synergy_matrix(b, h)
+        hand_doc = {"model": "paradigmatic", "hand_length": h.hand_length, "variant": h.variant}
     k = S.shape[1]
     if synergies is not None and not 1 <= synergies <= k:
         raise DataError(f"--synergies: expected 1..{k} (the basis has {k}), got {synergies}.")
@@ -176,11 +201,7 @@ def analyze(
         print_json(
             {
                 "grasp": g.name,
-                "hand": {
-                    "model": "paradigmatic",
-                    "hand_length": h.hand_length,
-                    "variant": h.variant,
-                },
+                "hand": hand_doc,
                 "synergy_source": source,
                 "kc": kc,
                 "kq": kq,
@@ -245,7 +266,7 @@ def plot_grasp(
     target = plot_target(path)
     fig = plt.figure(figsize=(12, 5.5), constrained_layout=True)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
-    frames = grasp.hand.segment_frames(grasp.q)
+    frames = grasp.hand.segment_frames(grasp.q) if isinstance(grasp.hand, ParadigmaticHand) else {}
     for finger, W in frames.items():
         pts = W[:, :3, 3]
         if finger != "thumb":  # draw the metacarpal from the CMC line
@@ -283,7 +304,8 @@ def plot_grasp(
         "hand, friction cones, contact forces"
         + (f" ({shown.n_synergies} synergies)" if shown else " (not force-closure)")
     )
-    allp = np.vstack([np.vstack([W[:, :3, 3] for W in frames.values()]), grasp.center[None]])
+    pts_all = [W[:, :3, 3] for W in frames.values()] + [np.array([c.point for c in grasp.contacts])]
+    allp = np.vstack([*pts_all, grasp.center[None]])
     mid, span = allp.mean(axis=0), float(np.ptp(allp, axis=0).max()) / 2
     ax.set_xlim(mid[0] - span, mid[0] + span)
     ax.set_ylim(mid[1] - span, mid[1] + span)

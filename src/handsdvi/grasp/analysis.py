@@ -17,6 +17,7 @@ import math
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -85,7 +86,7 @@ class Grasp:
         Bad posture, contacts, centre, wrench or bounds.
     """
 
-    hand: ParadigmaticHand
+    hand: ParadigmaticHand | Any
     q: FloatArray
     contacts: tuple[Contact, ...]
     center: FloatArray
@@ -100,12 +101,15 @@ class Grasp:
     _svd: tuple[FloatArray, FloatArray, FloatArray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.hand, ParadigmaticHand):
+        if isinstance(self.hand, ParadigmaticHand):
+            q = _ro(np.array(self.hand.check_q(self.q), dtype=np.float64))
+        elif hasattr(self.hand, "point_jacobians"):
+            q = _ro(np.array(self.q, dtype=np.float64).reshape(-1))
+        else:
             raise DataError(
-                f"hand: expected a ParadigmaticHand, got {type(self.hand).__name__}; other "
-                "hands are not supported yet."
+                f"hand: expected a ParadigmaticHand or an imported hand (handsdvi.devices.hands), "
+                f"got {type(self.hand).__name__}"
             )
-        q = _ro(np.array(self.hand.check_q(self.q), dtype=np.float64))
         contacts = tuple(self.contacts)
         center = np.array(self.center, dtype=np.float64).reshape(-1)
         if center.shape != (3,) or not np.all(np.isfinite(center)):
@@ -177,10 +181,11 @@ def synergy_matrix(basis: SynergyBasis | ArrayLike, hand: ParadigmaticHand) -> F
     else:
         S = np.asarray(basis, dtype=np.float64)
     if S.ndim != 2 or S.shape[0] != hand.n_joints or not np.all(np.isfinite(S)):
+        what = getattr(hand, "variant", getattr(hand, "name", "robot"))
         raise DataError(
-            f"synergies: expected a finite ({hand.n_joints}, k) matrix for the "
-            f"{hand.variant} hand, got shape {S.shape}. A 20-row basis (SynGrasp) needs "
-            "ParadigmaticHand(variant='20dof')."
+            f"synergies: expected a finite ({hand.n_joints}, k) matrix for the {what} hand, "
+            f"got shape {S.shape}. A 20-row basis (SynGrasp) needs "
+            "ParadigmaticHand(variant='20dof'); an imported hand takes its coupling C."
         )
     return S
 

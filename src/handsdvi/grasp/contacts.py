@@ -163,6 +163,60 @@ def _segment_index(finger: str, segment: int | str) -> int:
     raise DataError(f"segment: expected an int or a str, got {type(segment).__name__}")
 
 
+def _physical(
+    point_in: ArrayLike,
+    normal_in: ArrayLike,
+    ctype: str,
+    mu_in: float,
+    mu_torsion: float | None,
+    where: str,
+) -> tuple[FloatArray, FloatArray, float, float | None]:
+    """Validate a contact's point, normal, type and friction (shared by every contact kind)."""
+    point = _vec3(point_in, "point")
+    normal = _vec3(normal_in, "normal")
+    norm = float(np.linalg.norm(normal))
+    if norm < 1e-12:
+        raise DataError(
+            f"normal: expected a unit vector pointing into the object, got the zero vector "
+            f"for the contact on {where}; give the surface normal at the contact."
+        )
+    dev = abs(norm - 1.0)
+    if dev > _UNIT_WARN:
+        raise DataError(
+            f"normal: expected a unit vector, got {normal.tolist()} of length {norm:.6g}; "
+            "normalise it (divide by its length) before building the Contact."
+        )
+    if dev > _UNIT_TOL:
+        warnings.warn(
+            f"normal {normal.tolist()} of the contact on {where} has length "
+            f"{norm:.6g}, not 1; it was normalised",
+            HandsDviWarning,
+            stacklevel=4,
+        )
+    normal = normal / norm
+    if ctype not in _TYPES:
+        raise DataError(f"type: expected one of {_TYPES}, got {ctype!r}.")
+    mu = mu_in
+    if isinstance(mu, bool) or not isinstance(mu, int | float | np.integer | np.floating):
+        raise DataError(f"mu: expected a friction coefficient > 0, got {mu!r}.")
+    if not (math.isfinite(float(mu)) and float(mu) > 0.0):
+        raise DataError(
+            f"mu: expected a finite friction coefficient > 0 (e.g. 0.5), got {mu!r}; a "
+            "frictionless contact cannot be analysed with this model."
+        )
+    mut = mu_torsion
+    if ctype == "soft":
+        if mut is None or not (math.isfinite(float(mut)) and float(mut) > 0.0):
+            raise DataError(
+                f"mu_torsion: a soft-finger contact needs a torsional friction coefficient "
+                f"> 0 (m), e.g. 0.005; got {mut!r}."
+            )
+        mut = float(mut)
+    else:
+        mut = None
+    return point, normal, float(mu), mut
+
+
 @dataclass(frozen=True, eq=False)
 class Contact:
     """One contact between a link of the paradigmatic hand and the object (a frozen value).
@@ -198,7 +252,7 @@ class Contact:
     """
 
     finger: str
-    segment: int | str
+    segment: int | str | None
     point: FloatArray
     normal: FloatArray
     type: ContactType = "pcwf"
@@ -210,64 +264,35 @@ class Contact:
     _frame: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        finger = str(self.finger).strip().lower()
-        if finger not in LINK_NAMES:
-            raise DataError(
-                f"finger: no link {self.finger!r} in the paradigmatic hand; expected one of "
-                f"{LINK_NAMES}."
-            )
-        seg = _segment_index(finger, self.segment)
-        point = _vec3(self.point, "point")
-        normal = _vec3(self.normal, "normal")
-        norm = float(np.linalg.norm(normal))
-        if norm < 1e-12:
-            raise DataError(
-                f"normal: expected a unit vector pointing into the object, got the zero vector "
-                f"for the contact on {finger} {seg}; give the surface normal at the contact."
-            )
-        dev = abs(norm - 1.0)
-        if dev > _UNIT_WARN:
-            raise DataError(
-                f"normal: expected a unit vector, got {normal.tolist()} of length {norm:.6g}; "
-                "normalise it (divide by its length) before building the Contact."
-            )
-        if dev > _UNIT_TOL:
-            warnings.warn(
-                f"normal {normal.tolist()} of the contact on {finger} segment {seg} has length "
-                f"{norm:.6g}, not 1; it was normalised",
-                HandsDviWarning,
-                stacklevel=3,
-            )
-        normal = normal / norm
-        if self.type not in _TYPES:
-            raise DataError(f"type: expected one of {_TYPES}, got {self.type!r}.")
-        mu = self.mu
-        if isinstance(mu, bool) or not isinstance(mu, int | float | np.integer | np.floating):
-            raise DataError(f"mu: expected a friction coefficient > 0, got {mu!r}.")
-        if not (math.isfinite(float(mu)) and float(mu) > 0.0):
-            raise DataError(
-                f"mu: expected a finite friction coefficient > 0 (e.g. 0.5), got {mu!r}; a "
-                "frictionless contact cannot be analysed with this model."
-            )
-        mut = self.mu_torsion
-        if self.type == "soft":
-            if mut is None or not (math.isfinite(float(mut)) and float(mut) > 0.0):
-                raise DataError(
-                    f"mu_torsion: a soft-finger contact needs a torsional friction coefficient "
-                    f"> 0 (m), e.g. 0.005; got {mut!r}."
-                )
-            mut = float(mut)
+        if self.segment is None:  # a contact on a named body of another hand
+            finger = str(self.finger).strip()
+            if not finger:
+                raise DataError("finger: expected the name of the body in contact, got ''")
+            seg = -1
+            where = f"body {finger!r}"
         else:
-            mut = None
+            finger = str(self.finger).strip().lower()
+            if finger not in LINK_NAMES:
+                raise DataError(
+                    f"finger: no link {self.finger!r} in the paradigmatic hand; expected one of "
+                    f"{LINK_NAMES} (or segment=None for a body of an imported hand)."
+                )
+            seg = _segment_index(finger, self.segment)
+            where = f"{finger} segment {seg}"
+        point, normal, mu, mut = _physical(
+            self.point, self.normal, self.type, self.mu, self.mu_torsion, where
+        )
         point.setflags(write=False)
         normal.setflags(write=False)
-        name = self.name or f"{finger} {SEGMENT_NAMES[finger][max(seg - 1, 0)]}"
+        name = self.name or (
+            finger if seg < 0 else f"{finger} {SEGMENT_NAMES[finger][max(seg - 1, 0)]}"
+        )
         for attr, value in (
             ("finger", finger),
             ("segment", seg),
             ("point", point),
             ("normal", normal),
-            ("mu", float(mu)),
+            ("mu", mu),
             ("mu_torsion", mut),
             ("name", name),
             ("dims", CONTACT_DIMS[self.type]),
@@ -276,9 +301,39 @@ class Contact:
         ):
             object.__setattr__(self, attr, value)
 
+    @classmethod
+    def on_body(
+        cls,
+        body: str,
+        point: ArrayLike,
+        normal: ArrayLike,
+        type: ContactType = "pcwf",
+        mu: float = 0.5,
+        mu_torsion: float | None = None,
+        name: str = "",
+    ) -> Contact:
+        """A contact on the body ``body`` of an imported hand (``segment`` None)."""
+        return cls(
+            body,
+            None,
+            np.asarray(point, float),
+            np.asarray(normal, float),
+            type,
+            mu,
+            mu_torsion,
+            name,
+        )
+
+    @property
+    def on_paradigmatic(self) -> bool:
+        """The contact names a finger segment of the paradigmatic hand."""
+        return self.segment_index >= 0
+
     @property
     def segment_name(self) -> str:
-        """Name of the segment (``"distal"``, ``"middle"``, ..., ``"palm"``)."""
+        """Name of the segment (``"distal"``, ..., ``"palm"``), or ``"body"`` off the human hand."""
+        if self.segment_index < 0:
+            return "body"
         return SEGMENT_NAMES[self.finger][max(self.segment_index - 1, 0)]
 
     @property

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -108,15 +109,55 @@ def _expand_columns(hand: ParadigmaticHand, J20: FloatArray) -> FloatArray:
     return J20 if hand.variant == "20dof" else J20 @ hand.coupling
 
 
+def body_hand_jacobian(hand: Any, q: ArrayLike, contacts: Sequence[Contact]) -> FloatArray:
+    """Hand Jacobian of an imported hand: contacts on its named bodies (slide 8).
+
+    ``hand`` provides ``joint_names`` and ``point_jacobians(q, bodies, points)`` (the twist of
+    each contact's body at the contact point, palm frame), as
+    :class:`~handsdvi.devices.hands.ImportedHand` does through MuJoCo's ``mj_jac``.
+
+    Returns
+    -------
+    ndarray, shape (d, n)
+        Selected contact twists per joint velocity, ``n`` = the hand's joints.
+
+    Raises
+    ------
+    DataError
+        A posture of the wrong size or not finite; a contact given as a finger segment.
+    """
+    n = len(hand.joint_names)
+    qa = np.asarray(q, dtype=np.float64).reshape(-1)
+    if qa.shape != (n,) or not np.all(np.isfinite(qa)):
+        raise DataError(f"q: expected {n} finite joint positions of {hand.name}, got {qa.shape}")
+    bad = [c.name for c in contacts if c.on_paradigmatic]
+    if bad:
+        raise DataError(
+            f"contacts {bad} name paradigmatic finger segments; on {hand.name} give the body "
+            "(Contact.on_body(name, point, normal))"
+        )
+    Jt = hand.point_jacobians(qa, [c.finger for c in contacts], [c.point for c in contacts])
+    off = contact_offsets(contacts)
+    J = np.zeros((off[-1], n))
+    for i, c in enumerate(contacts):
+        J[off[i] : off[i + 1]] = selection_matrix(c) @ Jt[i]
+    return J
+
+
 def hand_jacobian(
-    hand: ParadigmaticHand, q: ArrayLike, contacts: Sequence[Contact], *, check: bool = True
+    hand: ParadigmaticHand | Any,
+    q: ArrayLike,
+    contacts: Sequence[Contact],
+    *,
+    check: bool = True,
 ) -> FloatArray:
     """Hand Jacobian J: contact-point twists (selected) from joint velocities (slide 8).
 
     Parameters
     ----------
-    hand : ParadigmaticHand
-        20- or 15-DoF hand.
+    hand : ParadigmaticHand or ImportedHand
+        20- or 15-DoF human hand (contacts on finger segments), or an imported robot hand
+        (contacts on its bodies, :func:`body_hand_jacobian`).
     q : array_like, shape (n,)
         Posture (rad) at which the contacts are given.
     contacts : sequence of Contact
@@ -147,6 +188,14 @@ def hand_jacobian(
         the contact cannot move along the finger).
     """
     cs = _check_contacts(contacts)
+    if not isinstance(hand, ParadigmaticHand):
+        return body_hand_jacobian(hand, q, cs)
+    off_hand = [c.name for c in cs if not c.on_paradigmatic]
+    if off_hand:
+        raise DataError(
+            f"contacts {off_hand} name bodies, not finger segments: the paradigmatic hand needs "
+            "finger + segment (e.g. Contact('index', 'distal', ...))"
+        )
     qa = hand.check_q(q) if check else np.asarray(q, dtype=np.float64)
     if check:
         check_contacts_on_hand(hand, qa, cs)

@@ -32,7 +32,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handsdvi.errors import DataError
+from handsdvi.errors import DataError, ModelError
 
 __all__ = ["HUMAN_FINGERS", "Coupling", "ImportedHand"]
 
@@ -447,6 +447,60 @@ class ImportedHand:
         if out is None:
             out = np.empty((len(self._site_ids), 3))
         return self._to_palm(out)
+
+    def body_id(self, body: str) -> int:
+        """MuJoCo id of a body of the hand.
+
+        Raises
+        ------
+        ModelError
+            No such body (the message lists the hand's bodies).
+        """
+        mj, m = self._mj, self.model
+        bid = int(mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, body))
+        if bid < 0:
+            names = [mj.mj_id2name(m, mj.mjtObj.mjOBJ_BODY, i) for i in range(1, m.nbody)]
+            raise ModelError(f"{self.name}: no body {body!r}; the hand's bodies are {names}")
+        return bid
+
+    def point_jacobians(self, q: ArrayLike, bodies: Sequence[str], points: ArrayLike) -> FloatArray:
+        """Twist Jacobians of material points of the hand, in the palm frame (``mj_jac``).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Joint positions (:attr:`joint_names` order).
+        bodies : sequence of str
+            The body each point is fixed to.
+        points : array_like, shape (k, 3)
+            The points (m) in the palm frame at ``q``.
+
+        Returns
+        -------
+        ndarray, shape (k, 6, n)
+            Linear velocity (rows 0-2) and angular velocity (rows 3-5) of each point's body at
+            the point, per joint velocity, in the palm frame (a palm fixed in the world).
+
+        Raises
+        ------
+        ModelError
+            A body the hand does not have.
+        """
+        mj = self._mj
+        P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        ids = [self.body_id(b) for b in bodies]
+        self._kinematics(q)
+        d = self._data
+        mj.mj_comPos(self.model, d)
+        o = d.xpos[self._palm_id]
+        R = d.xmat[self._palm_id].reshape(3, 3)
+        out = np.empty((len(ids), 6, len(self._dof_adr)))
+        for k, bid in enumerate(ids):
+            pw = o + R @ P[k]
+            mj.mj_jac(self.model, d, self._jacp, self._jacr, pw, bid)
+            out[k, :3] = R.T @ self._jacp[:, self._dof_adr]
+            out[k, 3:] = R.T @ self._jacr[:, self._dof_adr]
+        return out
 
     def fingertip_jacobians(self, q: ArrayLike, out: FloatArray | None = None) -> FloatArray:
         """Position Jacobian of the stacked fingertips in the palm frame (``mj_jacSite``).
