@@ -75,7 +75,7 @@ def test_table_output_and_plot(tmp_path: Path) -> None:
     [
         (("--synergies", "2", "--sweep"), "exclude each other"),
         (("--synergies", "16"), "expected 1..15"),
-        (("--hand", "softhand"), "softhand is not supported yet"),
+        (("--hand", "allegro"), "expected 'paradigmatic', 'softhand' or the path"),
         (("--hand", "nohand.json"), "expected 'paradigmatic'"),
         (("--grasp", "banana"), "cherry"),
         (("--basis", "nobasis.npz"), "--basis"),
@@ -265,5 +265,5 @@ def test_main_entry_turns_errors_into_status_2() -> None:
     if "grasp" not in names:
         pytest.skip("the grasp sub-command is not registered in handsdvi.cli.main yet")
     with pytest.raises(SystemExit) as e:
-        main_mod.main(["grasp", "analyze", "--hand", "softhand"])
+        main_mod.main(["grasp", "analyze", "--hand", "allegro"])
     assert e.value.code == 2
