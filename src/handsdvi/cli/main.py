@@ -12,7 +12,17 @@ import warnings
 import typer
 
 from handsdvi import __version__
-from handsdvi.cli import arm, demo, grasp, hands, main_job, softhand, synergies, teleop
+from handsdvi.cli import (
+    arm,
+    demo,
+    grasp,
+    grasp_suite,
+    hands,
+    main_job,
+    softhand,
+    synergies,
+    teleop,
+)
 from handsdvi.cli.output import err_console
 from handsdvi.errors import HandsDviError, HandsDviWarning
 
@@ -32,6 +42,7 @@ synergies.app.command("demo")(demo.demo)
 app.command("demo")(main_job.demo)
 app.command("calibrate")(teleop.calibrate)
 app.command("teleop")(teleop.teleop)
+app.command("grasp-suite")(grasp_suite.grasp_suite)
 
 
 @app.command("version")

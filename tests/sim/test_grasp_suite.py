@@ -1,0 +1,83 @@
+"""The grasp suite (issue 6, item 4): scenes, trials, the suite and its bad input."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from handsdvi.devices.hands import hand_names, open_hand, shared_hand_path
+from handsdvi.errors import DataError, ModelError
+from handsdvi.sim.grasp_suite import (
+    DEFAULT_OBJECTS,
+    _Command,
+    approach_pose,
+    build_scene,
+    resolve_objects,
+    run_grasp_suite,
+)
+
+KEYS = {"object", "mapping", "success", "lift_height", "hold_time", "shape_error"}
+
+
+@pytest.mark.parametrize("name", hand_names())
+def test_scene_compiles_for_every_hand(name: str) -> None:
+    hand = open_hand(name)
+    cmd = _Command(hand, "joint", precision=False, n=5)
+    R, style = approach_pose(hand, cmd.A[0], cmd.A[-1])
+    assert style in ("palm-down", "fingers-down")
+    model = build_scene(hand, DEFAULT_OBJECTS[0], R=R)
+    assert model.nmocap == 1
+    assert model.nu >= hand.n_actuators
+    assert model.body("object").id > 0
+
+
+def _check(res: dict[str, object], n: int) -> None:
+    results = res["results"]
+    assert isinstance(results, list) and len(results) == n
+    for r in results:
+        assert KEYS <= r.keys()
+        assert 0.0 <= r["hold_time"] <= 3.0
+        assert r["shape_error"] >= 0.0
+    rate = res["success_rate"]
+    assert isinstance(rate, float) and 0.0 <= rate <= 1.0
+
+
+def test_suite_runs_on_three_finger() -> None:
+    res = run_grasp_suite("three-finger", "joint", objects="sphere-6")
+    _check(res, 1)
+    assert res["mapping"] == "joint"
+
+
+@pytest.mark.skipif(shared_hand_path("allegro-right") is None, reason="../shared absent")
+def test_suite_runs_on_allegro() -> None:
+    res = run_grasp_suite("allegro-right", "fingertip", objects=["box-6"])
+    _check(res, 1)
+
+
+def test_auto_reports_every_mapping() -> None:
+    res = run_grasp_suite("parallel-jaw", "auto", objects="box-4")
+    assert set(res["by_mapping"]) == {"joint", "fingertip", "virtual-sphere"}
+    assert res["mapping"] in res["by_mapping"]
+    assert len(res["all_results"]) == 3
+
+
+def test_bad_input() -> None:
+    with pytest.raises(DataError, match="unknown .*'teapot'.*expected"):
+        resolve_objects("sphere-4,teapot")
+    with pytest.raises(DataError, match="expected one of"):
+        run_grasp_suite("three-finger", "nearest")
+    with pytest.raises(ModelError, match="expected a name from|does not exist|not found"):
+        run_grasp_suite("/no/such/hand.urdf", "joint", objects="box-4")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name", ["allegro-right", "leap-right", "schunk-svh-right", "barrett", "three-finger"]
+)
+def test_full_suite_every_mapping(name: str) -> None:
+    if name != "three-finger" and shared_hand_path(name) is None:
+        pytest.skip("../shared absent")
+    res = run_grasp_suite(name, "auto")
+    _check(res, len(DEFAULT_OBJECTS))
+    print(name, res["by_mapping"])  # the achieved rates (the 0.8 target: see the report)
