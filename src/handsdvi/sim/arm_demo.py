@@ -79,6 +79,7 @@ from handsdvi.sim.arm_model import (
     arm_hand,
     default_objects,
 )
+from handsdvi.sim.profiles import minimum_jerk
 
 __all__ = [
     "ArmDemoResult",
@@ -87,7 +88,6 @@ __all__ = [
     "OperatorStream",
     "Segment",
     "demo_wrist_map",
-    "min_jerk",
     "operator_stream",
     "plan_cycle",
     "plot_arm_demo",
@@ -166,12 +166,6 @@ class Segment:
     q1: FloatArray
     closure0: float
     closure1: float
-
-
-def min_jerk(tau: float) -> float:
-    """Minimum-jerk profile ``s = 10 tau^3 - 15 tau^4 + 6 tau^5`` on ``tau`` in [0, 1]."""
-    t = 0.0 if tau < 0.0 else (1.0 if tau > 1.0 else tau)
-    return t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
 
 
 def _slerp(q0: FloatArray, q1: FloatArray, s: float) -> FloatArray:
@@ -353,7 +347,7 @@ def operator_stream(
         tk = k / params.rate
         i = min(int(np.searchsorted(bounds, tk, side="right")) - 1, len(segments) - 1)
         s = segments[i]
-        a = min_jerk((tk - bounds[i]) / s.duration)
+        a = minimum_jerk((tk - bounds[i]) / s.duration)
         pb = s.p0 + a * (s.p1 - s.p0)
         qb = _slerp(s.q0, s.q1, a)
         p_plan[k], q_plan[k] = pb, qb
