@@ -18,9 +18,8 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from handsdvi._atomic import atomic_write
+from handsdvi._figures import plot_target, pyplot, save_png
 from handsdvi.cli.output import console, print_json
-from handsdvi.cli.plots import plot_target
 from handsdvi.errors import DataError, HandsDviWarning
 from handsdvi.grasp import (
     Grasp,
@@ -258,10 +257,7 @@ def plot_grasp(
     -------
     Path
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     target = plot_target(path)
     fig = plt.figure(figsize=(12, 5.5), constrained_layout=True)
@@ -325,18 +321,13 @@ def plot_grasp(
     ax2.set_title("cost vs synergies")
     if title:
         fig.suptitle(title)
-    with atomic_write(target) as fh:
-        fig.savefig(fh, format="png", dpi=100)
-    plt.close(fig)
+    save_png(fig, target, dpi=100)
     return target
 
 
 def _plot_tendon_histories(result: Any, path: Path) -> Path:
     """Draw the tension histories and the normal forces of a tendon task (PNG, atomic)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True, constrained_layout=True)
     for j, name in enumerate(result.routing.tendon_names):
@@ -360,9 +351,7 @@ def _plot_tendon_histories(result: Any, path: Path) -> Path:
     ax2.set_xlabel("phase (time / period)")
     ax2.set_ylabel("normal force (N)")
     ax2.legend(fontsize=8)
-    with atomic_write(path) as fh:
-        fig.savefig(fh, format="png", dpi=100)
-    plt.close(fig)
+    save_png(fig, path, dpi=100)
     return path
 
 

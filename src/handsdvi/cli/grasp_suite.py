@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from handsdvi._figures import pyplot, save_png
 from handsdvi.cli.output import console, print_json
 
 
@@ -25,13 +26,8 @@ def plot_suite(res: dict[str, Any], path: Path) -> Path:
     Path
         ``path``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     import numpy as np
-
-    from handsdvi._atomic import atomic_write
 
     rows = res.get("all_results", res["results"])
     mappings = sorted({r["mapping"] for r in rows})
@@ -53,9 +49,7 @@ def plot_suite(res: dict[str, Any], path: Path) -> Path:
     ax2.axhline(8.0, color="k", lw=0.8, ls="--")
     ax2.set_xticks(x, objects, rotation=20)
     fig.tight_layout()
-    with atomic_write(path) as fh:
-        fig.savefig(fh, format="png", dpi=110)
-    plt.close(fig)
+    save_png(fig, path, dpi=110)
     return path
 
 

@@ -48,14 +48,11 @@ def demo(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:
     """Calibrate a simulated operator and teleoperate the SoftHand through the grasp benchmark."""
-    from handsdvi.cli.teleop import _print_summary, haptic_decimation
+    from handsdvi.cli.teleop import _print_summary, haptic_decimation, load_or_calibrate
     from handsdvi.cli.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
     from handsdvi.control.force_laws import law_names
-    from handsdvi.sim.operator import profile_for_user
-    from handsdvi.sim.operator_calibration import calibrate_operator
     from handsdvi.sim.softhand_scenarios import identified_model
     from handsdvi.sim.teleop_benchmark import run_teleop_benchmark
-    from handsdvi.synergy.calibration import load_calibration
 
     if law not in law_names():
         raise DataError(f"--law: expected one of {law_names()}, got {law!r}")
@@ -63,15 +60,10 @@ def demo(
         raise DataError(f"--out: {out} is not a directory")
     master = "hglove"
     decimation = haptic_decimation(haptic_rate)
-    if operator is not None:
-        cal = load_calibration(operator)
-        profile = profile_for_user(cal.user)
-        procedure = "file"
-    else:
-        profile = profile_for_user(DEMO_USER)
-        with console.status("calibrating the operator (57 imagined grasps x 5)", spinner="dots"):
-            cal = calibrate_operator(profile, "full", master)
-        procedure = "full"
+    procedure = "full" if operator is None else "file"
+    busy = "calibrating the operator (57 imagined grasps x 5)" if operator is None else "loading"
+    with console.status(busy, spinner="dots"):
+        cal, profile = load_or_calibrate(operator, DEMO_USER, master, "full")
     identified_model(progress=not json)
     bench = run_teleop_benchmark(
         cal, profile, law, master, trials, progress=not json, haptic_decimation=decimation

@@ -8,23 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from handsdvi._atomic import atomic_write
-from handsdvi.errors import DataError
+from handsdvi._figures import plot_target, pyplot, save_png
 from handsdvi.synergy import SynergyBasis
-
-
-def plot_target(path: str | os.PathLike[str]) -> Path:
-    """The destination of a ``--plot`` figure; its directory must exist.
-
-    Raises
-    ------
-    DataError
-        The directory does not exist.
-    """
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
-    return target
 
 
 def plot_basis(
@@ -47,10 +32,7 @@ def plot_basis(
     Path
         The written file.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     target = plot_target(path)
     m = min(n_synergies, basis.n_components)
@@ -82,9 +64,7 @@ def plot_basis(
         a.set_title(f"synergy {c + 1}" + ("" if np.isnan(evr) else f" ({100 * evr:.1f}%)"))
     if title:
         fig.suptitle(title)
-    with atomic_write(target) as fh:
-        fig.savefig(fh, format="png", dpi=110)
-    plt.close(fig)
+    save_png(fig, target, dpi=110)
     return target
 
 
@@ -93,10 +73,7 @@ def plot_observer(res: Any, path: str | os.PathLike[str], title: str = "") -> Pa
 
     ``res`` is a :class:`handsdvi.sim.softhand_scenarios.ObserveResult`.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     target = plot_target(path)
     fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True, constrained_layout=True)
@@ -122,7 +99,5 @@ def plot_observer(res: Any, path: str | os.PathLike[str], title: str = "") -> Pa
     ax[2].set_xlabel("time (s)")
     ax[2].legend(loc="upper right")
     fig.suptitle(title or f"{res.scenario}: NRMSE {100 * res.nrmse_contact:.1f} %")
-    with atomic_write(target) as fh:
-        fig.savefig(fh, format="png", dpi=110)
-    plt.close(fig)
+    save_png(fig, target, dpi=110)
     return target

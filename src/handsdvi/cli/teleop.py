@@ -88,8 +88,13 @@ def haptic_decimation(rate: int) -> int:
     return 1000 // rate
 
 
-def load_or_calibrate(operator: Path | None, user: str, master: str) -> tuple[Any, Any]:
-    """The operator's calibration (a file, or a fresh simplified one) and profile."""
+def load_or_calibrate(
+    operator: Path | None,
+    user: str,
+    master: str,
+    procedure: Literal["full", "simplified"] = "simplified",
+) -> tuple[Any, Any]:
+    """The operator's calibration (a file, or a fresh one by ``procedure``) and profile."""
     from handsdvi.sim.operator import profile_for_user
     from handsdvi.sim.operator_calibration import calibrate_operator
     from handsdvi.synergy.calibration import load_calibration
@@ -98,7 +103,7 @@ def load_or_calibrate(operator: Path | None, user: str, master: str) -> tuple[An
         cal = load_calibration(operator)
         return cal, profile_for_user(cal.user)
     profile = profile_for_user(user)
-    return calibrate_operator(profile, "simplified", master), profile
+    return calibrate_operator(profile, procedure, master), profile
 
 
 def teleop(

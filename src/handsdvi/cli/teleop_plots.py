@@ -9,35 +9,15 @@ from typing import Any
 
 import numpy as np
 
-from handsdvi.cli.plots import plot_target
+from handsdvi._figures import plot_target, pyplot, save_png
 
 __all__ = ["plot_force_arrows", "plot_scores", "plot_sigma"]
-
-
-def _save(fig: Any, target: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    from handsdvi._atomic import atomic_write
-
-    with atomic_write(target) as fh:
-        fig.savefig(fh, format="png", dpi=100)
-    plt.close(fig)
-    return target
-
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def plot_sigma(runs: Sequence[Any], path: str | os.PathLike[str], title: str = "") -> Path:
     """Master closure, command, slave closure and interaction torque of each run (PNG)."""
     target = plot_target(path)
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(
         len(runs), 1, figsize=(8, 2.6 * len(runs) + 0.6), squeeze=False, constrained_layout=True
     )
@@ -54,7 +34,7 @@ def plot_sigma(runs: Sequence[Any], path: str | os.PathLike[str], title: str = "
     axes[0, 0].legend(loc="upper left", fontsize=7)
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle(title or "Bilateral synergy port: sigma trajectories")
-    return _save(fig, target)
+    return save_png(fig, target)
 
 
 def plot_force_arrows(
@@ -66,7 +46,7 @@ def plot_force_arrows(
     ``every`` steps of contact, colour = the master's closure.
     """
     target = plot_target(path)
-    plt = _pyplot()
+    plt = pyplot()
     fingers = ("thumb", "index", "middle")
     fig, axes = plt.subplots(
         len(runs), 3, figsize=(11, 3.4 * len(runs) + 0.6), squeeze=False, constrained_layout=True
@@ -94,7 +74,7 @@ def plot_force_arrows(
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, 1))
     fig.colorbar(sm, ax=axes, label="closure (sigma_1, normalised)", shrink=0.6)
     fig.suptitle(title or "Fingertip forces felt in contact (1 cm arrow = 0.5 N)")
-    return _save(fig, target)
+    return save_png(fig, target)
 
 
 def plot_scores(
@@ -102,7 +82,7 @@ def plot_scores(
 ) -> Path:
     """Mean grasp score per object with the count of completed trials (PNG)."""
     target = plot_target(path)
-    plt = _pyplot()
+    plt = pyplot()
     names = list(scores)
     means = [float(np.mean(scores[n])) for n in names]
     done = [int(sum(1 for s in scores[n] if s == 1.0)) for n in names]
@@ -115,4 +95,4 @@ def plot_scores(
     ax.set_ylabel("mean score s_g")
     ax.tick_params(axis="x", rotation=30)
     fig.suptitle(title or "Grasp benchmark (seed 002 §III-B)")
-    return _save(fig, target)
+    return save_png(fig, target)

@@ -148,11 +148,3 @@ class ChainHand:
         for i, (c, s) in enumerate(zip(self.chains, self._slices, strict=True)):
             tips[i], J[3 * i : 3 * i + 3, s] = c.tip_and_jacobian(q[s])
         return tips, J
-
-    def joint_axes(self, q: FloatArray) -> FloatArray:
-        """Joint axes (n, 3) in the palm frame at ``q``."""
-        out = []
-        for c, s in zip(self.chains, self._slices, strict=True):
-            W = c.frames(q[s])
-            out.append(np.einsum("jab,jb->ja", W[:-1, :3, :3], c.axes))
-        return np.concatenate(out)

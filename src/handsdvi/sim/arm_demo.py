@@ -56,8 +56,8 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from handsdvi._atomic import atomic_write
 from handsdvi._checks import check_float
+from handsdvi._figures import plot_target, pyplot, save_png
 from handsdvi.control.wrist import (
     OneEuroFilter,
     QuaternionOneEuroFilter,
@@ -719,15 +719,10 @@ def plot_arm_demo(res: ArmDemoResult, path: str | os.PathLike[str]) -> Path:
     DataError
         The directory does not exist.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.patches import Rectangle
 
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    target = plot_target(path)
     fig, axes = plt.subplots(1, 3, figsize=(16, 5), constrained_layout=True)
     ax = axes[0]
     for j, (lab, col) in enumerate(zip("xyz", ("C0", "C1", "C2"), strict=True)):
@@ -764,7 +759,5 @@ def plot_arm_demo(res: ArmDemoResult, path: str | os.PathLike[str]) -> Path:
     ax.set_title(
         f"tracking: rms {1000 * res.tracking_rms:.1f} mm, max {1000 * res.tracking_max:.1f} mm"
     )
-    with atomic_write(target) as fh:
-        fig.savefig(fh, format="png", dpi=90)
-    plt.close(fig)
+    save_png(fig, target, dpi=90)
     return target

@@ -411,7 +411,6 @@ class SimulatedOperator:
     hand: ParadigmaticHand = field(init=False)
     K: FloatArray = field(init=False)
     q: FloatArray = field(init=False)
-    q_dot: FloatArray = field(init=False)
     offset: FloatArray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -419,7 +418,6 @@ class SimulatedOperator:
         self.hand = ParadigmaticHand(self.profile.hand_length)
         self.K = _default_stiffness() * self.profile.stiffness_scale
         self.q = np.array(self.profile.primitives()[0])
-        self.q_dot = np.zeros_like(self.q)
         mcp = self.hand.base_positions[1]  # index MCP, palm frame
         target = np.asarray(INDEX_MCP_OPERATOR)
         self.offset = target - _REFLECT * mcp
@@ -434,7 +432,6 @@ class SimulatedOperator:
     def reset(self, q: ArrayLike) -> None:
         """Place the hand at posture ``q`` (20,), at rest."""
         self.q = np.clip(np.array(q, dtype=np.float64), self._lo, self._hi)
-        self.q_dot[:] = 0.0
         self._kin = None
 
     def to_operator(self, X_palm: ArrayLike) -> FloatArray:
@@ -471,6 +468,5 @@ class SimulatedOperator:
             tau[:12] += (F_palm[:, None, :] @ Jf).reshape(12)
         q_new = self.q + (self.bandwidth * dt) * (tau / self.K)  # D = K / bandwidth
         np.clip(q_new, self._lo, self._hi, out=q_new)
-        self.q_dot = (q_new - self.q) / dt
         self.q = q_new
         self._kin = None

@@ -110,6 +110,7 @@ from typing import Any, Literal, get_args
 import numpy as np
 from numpy.typing import NDArray
 
+from handsdvi._figures import plot_target, pyplot, save_png
 from handsdvi.control.emg import DEFAULT_FS, EMGNormaliser, EMGPipeline
 from handsdvi.control.teleimpedance import (
     K_MAX,
@@ -637,16 +638,9 @@ def plot_mug(res: MugResult, path: str | os.PathLike[str], title: str = "") -> P
     DataError
         The destination directory does not exist.
     """
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from handsdvi._atomic import atomic_write
-
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise DataError(f"--plot: directory {target.parent} does not exist; create it first")
+    target = plot_target(path)
     fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True, constrained_layout=True)
     t = res.t
     ax = axes[0]
@@ -675,7 +669,5 @@ def plot_mug(res: MugResult, path: str | os.PathLike[str], title: str = "") -> P
         a_.axvspan(*res.t_lift, color="0.92", zorder=0)
     outcome = ("lifted" if res.lifted else "not lifted") + (", slip" if res.slip else "")
     fig.suptitle(title or f"SoftHand mug (seed 004 Fig. 5), {res.mode}: {outcome}")
-    with atomic_write(target) as fh:
-        fig.savefig(fh, format="png", dpi=110)
-    plt.close(fig)
+    save_png(fig, target, dpi=110)
     return target

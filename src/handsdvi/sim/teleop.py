@@ -95,10 +95,6 @@ class TeleopRecord:
             z((n, 9)), z((n, 9)), z((n, 9)), z((n, 9)), z(n),
         )  # fmt: skip
 
-    def trimmed(self, n: int) -> TeleopRecord:
-        """The first ``n`` steps."""
-        return TeleopRecord(*(getattr(self, f)[:n] for f in self.__dataclass_fields__))
-
 
 class TeleopSession:
     """A simulated operator wearing a master, driving the simulated SoftHand.
