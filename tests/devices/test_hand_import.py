@@ -338,7 +338,8 @@ def test_a_small_urdf_with_a_mimic(tmp_path: Path) -> None:
     # fingertip: the distal end of the leaf's box, 8 cm above the palm at q = 0
     X = h.fingertip_positions(np.zeros(4))
     assert np.allclose(X[:, 2], 0.12, atol=1e-9) and np.allclose(X[:, :2], 0.0, atol=1e-9)
-    assert any("human fingers unknown" in w for w in h.warnings)  # two fingers, no names
+    assert any("two opposed fingers" in w for w in h.warnings)  # two fingers, no names
+    assert h.human_fingers == ("thumb", "index")
 
 
 def test_unreachable_mimic_limits_follow_the_coupling(tmp_path: Path) -> None:

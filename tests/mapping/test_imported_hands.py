@@ -43,11 +43,15 @@ def test_every_mapping_runs_within_the_actuation_range(name: str) -> None:
 
 @pytest.mark.parametrize("name", SHARED)
 def test_fingertip_mapping_closes_the_robot_hand(name: str) -> None:
-    """The human power closure closes every robot hand: its fingertip sphere shrinks."""
+    """The human power closure closes every robot hand: its fingertip sphere shrinks by at
+    least two thirds of the human's own relative shrinking (the same fingers)."""
     robot = _hand(name)
-    m = make_mapping("fingertip", HandPair(robot), iterations=3)
+    pair = HandPair(robot)
+    m = make_mapping("fingertip", pair, iterations=3)
     radii = [sphere_matrix(robot.fingertip_positions(m.map(q)))[1] for q in _closing()]
-    assert radii[-1] < 0.8 * radii[0], radii
+    human = [sphere_matrix(pair.human_tips(q))[1] for q in (_closing()[0], _closing()[-1])]
+    shrink_h = 1.0 - human[1] / human[0]
+    assert radii[-1] < (1.0 - 2.0 / 3.0 * shrink_h) * radii[0], (radii, shrink_h)
 
 
 def test_finger_joints_follow_the_couplings() -> None:

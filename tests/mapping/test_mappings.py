@@ -43,7 +43,7 @@ def _closing(n: int = 21) -> np.ndarray:
 
 def test_registry() -> None:
     assert {"joint", "fingertip", "virtual-sphere"} <= set(mapping_names())
-    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN)
+    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
     with pytest.raises(DataError, match="unknown mapping"):
         make_mapping("telepathy", pair)
 
@@ -58,7 +58,7 @@ def test_registry() -> None:
 
 def test_pair_recovers_scale_and_palm_rotation() -> None:
     Rb = rot_x(np.pi / 2) @ rot_z(0.4)
-    pair = HandPair(_human_robot(1.5, Rb), q_robot_open=HUMAN_OPEN)
+    pair = HandPair(_human_robot(1.5, Rb), q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
     assert pair.s == pytest.approx(1.5, rel=1e-9)
     np.testing.assert_allclose(pair.R, Rb, atol=1e-9)
 
@@ -67,7 +67,7 @@ def test_pair_recovers_scale_and_palm_rotation() -> None:
 def test_same_kinematics_is_reproduced(name: str) -> None:
     Rb = rot_z(0.7)
     robot = _human_robot(1.2, Rb)
-    pair = HandPair(robot, q_robot_open=HUMAN_OPEN)
+    pair = HandPair(robot, q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
     m = make_mapping(name, pair)
     for q in _closing():
         qr = m.map(q)
@@ -77,14 +77,14 @@ def test_same_kinematics_is_reproduced(name: str) -> None:
 
 
 def test_auto_table_of_the_same_hand_is_the_identity() -> None:
-    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN)
+    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
     for j, h, g in auto_table(pair):
         assert j == h and g == pytest.approx(1.0)
 
 
 def test_virtual_sphere_follows_the_grasp_shape() -> None:
     robot = _human_robot(1.3, rot_z(-0.5))
-    pair = HandPair(robot, q_robot_open=HUMAN_OPEN)
+    pair = HandPair(robot, q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
     m = make_mapping("virtual-sphere", pair)
     worst = 0.0
     for q in _closing():
@@ -121,7 +121,7 @@ def test_sphere_matrix_moves() -> None:
 
 
 def test_robot_synergies_of_the_same_hand_are_the_human_ones() -> None:
-    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN)
+    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
     rng = np.random.default_rng(0)
     c = rng.uniform(0, 1, (200, 1))
     p = rng.uniform(0, 1, (200, 1))
@@ -146,7 +146,7 @@ def test_two_finger_gripper_pairs_without_rotation() -> None:
     pair = HandPair(robot)
     np.testing.assert_array_equal(pair.R, np.eye(3))
     m = make_mapping("joint", pair)
-    q_open, q_closed = m.map(HUMAN_OPEN), m.map(np.array(Q_POWER))
+    q_open, q_closed = m.map(pair.q_human_open), m.map(np.array(Q_POWER))
     assert np.all(q_open == pair.q_robot_open)
     gap = [
         float(np.linalg.norm(np.subtract(*robot.fingertip_positions(q))))
@@ -163,6 +163,6 @@ def test_bad_robot_hands() -> None:
         ChainHand([c], ["index"], np.ones(4), np.zeros(4))
     with pytest.raises(ModelError, match="at least one"):
         ChainHand([], [], [], [])
-    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN)
+    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
     with pytest.raises(DataError, match="postures"):
         make_mapping("joint", pair).map_many(np.zeros((3, 7)))

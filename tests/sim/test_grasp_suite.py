@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
@@ -11,8 +12,9 @@ from handsdvi.errors import DataError, ModelError
 from handsdvi.sim.grasp_suite import (
     DEFAULT_OBJECTS,
     _Command,
-    approach_pose,
+    _HandCloud,
     build_scene,
+    plan_grasp,
     resolve_objects,
     run_grasp_suite,
 )
@@ -23,13 +25,25 @@ KEYS = {"object", "mapping", "success", "lift_height", "hold_time", "shape_error
 @pytest.mark.parametrize("name", hand_names())
 def test_scene_compiles_for_every_hand(name: str) -> None:
     hand = open_hand(name)
-    cmd = _Command(hand, "joint", precision=False, n=5)
-    R, style = approach_pose(hand, cmd.A[0], cmd.A[-1])
-    assert style in ("palm-down", "fingers-down")
-    model = build_scene(hand, DEFAULT_OBJECTS[0], R=R)
+    model = build_scene(hand, DEFAULT_OBJECTS[0])
     assert model.nmocap == 1
     assert model.nu >= hand.n_actuators
     assert model.body("object").id > 0
+
+
+def test_plan_grasp_candidates_clear_the_open_hand() -> None:
+    hand = open_hand("three-finger")
+    obj = resolve_objects("sphere-6")[0]
+    cmd = _Command(hand, "joint", precision=False, n=21)
+    plans = plan_grasp(hand, cmd, obj)
+    assert plans and all(p.groups >= 2 for p in plans)
+    for p in plans[:5]:
+        np.testing.assert_allclose(p.R @ p.R.T, np.eye(3), atol=1e-9)
+        assert np.linalg.det(p.R) == pytest.approx(1.0)
+        assert 0.0 <= p.balance <= 1.0 + 1e-9 and 0.0 <= p.s_contact <= 1.0
+    cloud = _HandCloud(hand, cmd.A[:1])  # the open hand
+    gap = np.linalg.norm(cloud.points[0] - plans[0].center, axis=1) - cloud.thickness
+    assert np.all(gap > obj.half_width)
 
 
 def _check(res: dict[str, object], n: int) -> None:

@@ -7,10 +7,22 @@ synergies; the mapping carries them onto whatever hand is below). Subclasses wit
 register themselves (:func:`make_mapping`), so a new mapping needs no change elsewhere.
 
 All mappings share a calibration of the two hands against each other (:class:`HandPair`):
-the human and robot *reference* postures (the open hands), the fingertips there, and the
-similarity that best carries the human open-hand fingertips onto the robot's (Procrustes /
-Kabsch with scale, Umeyama 1991): ``x_r ~ s R (x_h - c_h) + c_r``. It aligns the two palm
-frames whatever their conventions, and scales for hand size.
+the similarity ``x_r ~ s R (x_h - c_h) + c_r`` that carries human fingertip points into the
+robot's palm frame and size. It is found from the two hands' kinematics alone:
+
+* the scale ``s`` is the median, over the fingers other than the thumb, of the ratio of finger
+  lengths (a finger's length: its fingertip's largest lever arm about one of its joints, the
+  largest column norm of its joint-space fingertip Jacobian at the open posture); where a hand
+  offers no lengths, the Procrustes scale of the point sets below;
+* the rotation ``R`` and the centroids are a Kabsch fit (Umeyama 1991, scale fixed) of two
+  point sets per hand: the fingertips at the open posture, and the fingertips of the fingers
+  other than the thumb at a *curled* posture. The curled points fix which side of the palm the
+  fingers close towards, which the open fingertips alone (near a plane) cannot. The human curls
+  its MCP, PIP and DIP joints by 40 % of their flexion range; the robot moves each of its
+  *curl actuators* 40 % of the way to the far end of its range (an actuator that moves one
+  finger only and whose range is at least 1.5 times longer on one side of the open posture
+  than on the other: a finger bends much further than it hyperextends). Spreads, abductions and
+  actuators shared by several fingers stay open.
 """
 
 from __future__ import annotations
@@ -26,7 +38,14 @@ from handsdvi.kinematics.chain import ChainStack
 from handsdvi.kinematics.paradigmatic import FINGER_NAMES, ParadigmaticHand
 from handsdvi.mapping.robot import RobotHand
 
-__all__ = ["HUMAN_OPEN", "HandMapping", "HandPair", "make_mapping", "mapping_names"]
+__all__ = [
+    "HUMAN_OPEN",
+    "HandMapping",
+    "HandPair",
+    "make_mapping",
+    "mapping_names",
+    "robot_curl_posture",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -56,6 +75,9 @@ class HandPair:
         Default a 0.19 m, 20-DoF hand.
     q_robot_open : array_like, optional
         The robot's reference (open) posture; default 0 clipped to the limits.
+    q_human_open : array_like, optional
+        The human posture that stands for the robot's reference posture; default the
+        extended hand (all joints 0), as a robot's zero posture usually is.
 
     Raises
     ------
@@ -69,6 +91,7 @@ class HandPair:
         robot: RobotHand,
         human: ParadigmaticHand | None = None,
         q_robot_open: ArrayLike | None = None,
+        q_human_open: ArrayLike | None = None,
     ) -> None:
         self.robot = robot
         self.human = human if human is not None else ParadigmaticHand()
@@ -79,10 +102,42 @@ class HandPair:
         lo, hi = robot.lower, robot.upper
         q0 = np.zeros(lo.size) if q_robot_open is None else np.asarray(q_robot_open, float)
         self.q_robot_open = np.clip(q0, lo, hi)
-        self.q_human_open = np.array(HUMAN_OPEN)
-        Xh = self.human.fingertips(self.q_human_open)[self.ids]  # (m, 3)
-        Xr = robot.fingertip_positions(self.q_robot_open)
-        self.s, self.R, self.c_h, self.c_r = _similarity(Xh, Xr)
+        qh0 = np.zeros(20) if q_human_open is None else np.asarray(q_human_open, float)
+        if qh0.shape != (20,) or not np.all(np.isfinite(qh0)):
+            raise DataError(f"q_human_open: expected 20 finite angles, got shape {qh0.shape}")
+        self.q_human_open = qh0
+        self.q_robot_curl = robot_curl_posture(robot, self.q_robot_open)
+        self.q_human_curl = _human_curl(self.human, qh0)
+        fingers = [k for k, f in enumerate(robot.human_fingers) if f != "thumb"]
+        tips_h = self.human.fingertips
+        Xh = np.vstack(
+            [
+                tips_h(self.q_human_open)[self.ids],
+                tips_h(self.q_human_curl)[self.ids][fingers],
+            ]
+        )
+        Xr = np.vstack(
+            [
+                robot.fingertip_positions(self.q_robot_open),
+                robot.fingertip_positions(self.q_robot_curl)[fingers],
+            ]
+        )
+        self.s, self.R, self.c_h, self.c_r = _similarity(
+            Xh, Xr, self._length_ratio(fingers), rotate=len(self.ids) >= 3
+        )
+
+    def _length_ratio(self, fingers: list[int]) -> float | None:
+        """Median robot / human finger length over the non-thumb fingers (None: unknown)."""
+        lengths = getattr(self.robot, "finger_lengths", None)
+        if lengths is None:
+            return None
+        Lr = np.asarray(lengths(self.q_robot_open), dtype=np.float64)
+        Jh = self.human.jacobian(self.q_human_open, list(self.robot.human_fingers))
+        Lh = np.linalg.norm(Jh.reshape(len(self.ids), 3, -1), axis=1).max(axis=1)
+        use = fingers if fingers else list(range(len(self.ids)))
+        ratio = Lr[use] / Lh[use]
+        ratio = ratio[np.isfinite(ratio) & (ratio > 0)]
+        return float(np.median(ratio)) if ratio.size else None
 
     def human_tips(self, q_h: FloatArray) -> FloatArray:
         """The human fingertips (m, 3) that the robot's fingers stand for."""
@@ -93,13 +148,51 @@ class HandPair:
         return np.asarray(self.s * (X_h - self.c_h) @ self.R.T + self.c_r)
 
 
-def _similarity(A: FloatArray, B: FloatArray) -> tuple[float, FloatArray, FloatArray, FloatArray]:
-    """Scale, rotation and centroids with ``B ~ s R (A - cA) + cB`` (Umeyama 1991)."""
+def robot_curl_posture(robot: RobotHand, q_open: FloatArray, fraction: float = 0.4) -> FloatArray:
+    """The robot's curled posture of the pairing (module docstring).
+
+    Each curl actuator is moved ``fraction`` of the way from ``q_open`` to the far end of its
+    range; the others stay at ``q_open``.
+    """
+    lo, hi = robot.lower, robot.upper
+    owners = np.zeros(lo.size, dtype=np.intp)
+    for joints in robot.finger_joints:
+        owners[list(joints)] += 1
+    up, down = hi - q_open, q_open - lo
+    q = np.array(q_open, dtype=np.float64)
+    for j in range(lo.size):
+        if owners[j] != 1:
+            continue
+        if up[j] >= 1.5 * down[j]:
+            q[j] += fraction * up[j]
+        elif down[j] >= 1.5 * up[j]:
+            q[j] -= fraction * down[j]
+    return q
+
+
+def _human_curl(human: ParadigmaticHand, q_open: FloatArray, fraction: float = 0.4) -> FloatArray:
+    q = np.array(q_open)
+    lim = human.limits
+    for f in range(1, 5):
+        j = slice(4 * f + 1, 4 * f + 4)
+        q[j] += fraction * (lim[j, 1] - q[j])
+    return q
+
+
+def _similarity(
+    A: FloatArray, B: FloatArray, scale: float | None = None, rotate: bool = True
+) -> tuple[float, FloatArray, FloatArray, FloatArray]:
+    """Scale, rotation and centroids with ``B ~ s R (A - cA) + cB`` (Umeyama 1991).
+
+    ``scale`` fixes ``s`` (the rotation of a Kabsch fit does not depend on it); ``rotate``
+    False keeps the two frames' orientation (two fingers: the rotation about their line is
+    undetermined).
+    """
     cA, cB = A.mean(axis=0), B.mean(axis=0)
     A0, B0 = A - cA, B - cB
     m = A.shape[0]
     if m < 2:
-        return 1.0, np.eye(3), cA, cB
+        return scale or 1.0, np.eye(3), cA, cB
     H = B0.T @ A0 / m
     U, S, Vt = np.linalg.svd(H)
     d = np.sign(np.linalg.det(U @ Vt)) or 1.0
@@ -107,14 +200,14 @@ def _similarity(A: FloatArray, B: FloatArray) -> tuple[float, FloatArray, FloatA
     var_A = float(np.sum(A0 * A0) / m)
     if var_A <= 1e-12:
         raise ModelError("the human reference fingertips coincide; cannot scale the mapping")
-    if m < 3 or S[1] < 1e-6 * max(S[0], 1e-300):
-        # two fingers (or collinear tips): the rotation about their line is undetermined;
+    if not rotate or m < 3 or S[1] < 1e-6 * max(S[0], 1e-300):
+        # collinear points: the rotation about their line is undetermined;
         # keep the frames' own orientation and only scale
         spread_B = float(np.sqrt(np.sum(B0 * B0) / m))
-        return spread_B / np.sqrt(var_A), np.eye(3), cA, cB
+        return scale or spread_B / np.sqrt(var_A), np.eye(3), cA, cB
     R = U @ D @ Vt
     s = float(np.trace(np.diag(S) @ D) / var_A)
-    return s, R, cA, cB
+    return scale or s, R, cA, cB
 
 
 class HandMapping(ABC):

@@ -48,7 +48,7 @@ class FingertipMapping(HandMapping):
 
     name = "fingertip"
 
-    def __init__(self, pair: HandPair, iterations: int = 1, damping: float = 5e-3) -> None:
+    def __init__(self, pair: HandPair, iterations: int = 1, damping: float = 0.02) -> None:
         super().__init__(pair)
         self.iterations = max(1, int(iterations))
         self._lam2 = check_float("damping", damping, positive=True) ** 2

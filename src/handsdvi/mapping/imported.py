@@ -52,6 +52,9 @@ class ActuatedHand:
         rng = np.asarray(hand.actuation_range, dtype=np.float64)
         self.lower, self.upper = rng[:, 0].copy(), rng[:, 1].copy()
         self._C = np.asarray(hand.C, dtype=np.float64)
+        model = hand.model
+        jid = [model.joint(name).id for name in hand.joint_names]
+        self._hinge = np.asarray(model.jnt_type[jid] == 3, dtype=bool)  # mjJNT_HINGE
         self._d = np.asarray(hand.d, dtype=np.float64)
         m = len(hf)
         self._tips = np.empty((m, 3))
@@ -80,3 +83,15 @@ class ActuatedHand:
         J = self.hand.fingertip_jacobians(q, out=self._J) @ self._C
         tips = np.array(self.hand.fingertip_positions(q, out=self._tips))
         return tips, np.asarray(J)
+
+    def finger_lengths(self, a: FloatArray) -> FloatArray:
+        """Each finger's length (m,) at actuation ``a``.
+
+        The fingertip's largest lever arm about one of its hinges: the largest column norm of
+        the joint-space fingertip Jacobian (NaN for a finger of slides only).
+        """
+        m = len(self.human_fingers)
+        Jq = self.hand.fingertip_jacobians(self._q(a)).reshape(m, 3, -1)
+        norms = np.linalg.norm(Jq, axis=1)[:, self._hinge]
+        lengths: FloatArray = norms.max(axis=1) if norms.shape[1] else np.full(m, np.nan)
+        return lengths

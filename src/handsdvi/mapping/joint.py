@@ -8,9 +8,14 @@ the fingertip velocity of each robot joint, rotated into the human palm frame
 (``R^T``, :class:`~handsdvi.mapping.base.HandPair`), is compared with the human joints' ones of
 that finger; the joint that moves the tip sideways (abduction) is matched first, the others in
 root-to-tip order with the human flexion joints (MCP, PIP, DIP; the thumb's rotation,
-abduction, MCP, IP by best match). The sign of ``g_j`` is that of the velocities' dot product,
-its size the ratio of the joint ranges (a robot joint spanning half the human range turns half
-as far).
+abduction, MCP, IP by best match). Only a joint that is not a *curl actuator* of the pairing
+(:func:`~handsdvi.mapping.base.robot_curl_posture`) can be a finger's abduction, and a thumb
+actuator whose range is at least 3 times longer on its curl side is never paired with the
+thumb's abduction. The sign of ``g_j``:
+a curl actuator paired with a flexion joint (or the thumb's rotation, MCP, IP) turns the way it
+curls, as a human flexion is positive; any other pair takes the sign of the velocities' dot
+product. Its size is the ratio of the joint ranges (a robot joint spanning half the human range
+turns half as far).
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ __all__ = ["JointMapping", "auto_table"]
 FloatArray = NDArray[np.float64]
 
 _ABD_COS = 0.7  # |cos| with the human abduction direction above which a joint is abduction
+_BENDS = 3.0  # a curl actuator this lopsided (far / near side) is a flexion, never an abduction
 
 
 def auto_table(pair: HandPair) -> list[tuple[int, int, float]]:
@@ -38,6 +44,13 @@ def auto_table(pair: HandPair) -> list[tuple[int, int, float]]:
     _, Jr = tips_and_jacobian(robot, pair.q_robot_open)
     Jh = human.jacobian(pair.q_human_open, list(robot.human_fingers))  # (3m, 20)
     lim_h = human.limits
+    curl = np.sign(pair.q_robot_curl - pair.q_robot_open)
+    up, down = robot.upper - pair.q_robot_open, pair.q_robot_open - robot.lower
+    bends = curl * np.maximum(up, down) >= _BENDS * np.abs(curl) * np.maximum(
+        np.minimum(up, down), 1e-9
+    )
+    abd_of = {f: 4 * FINGER_NAMES.index(f) for f in FINGER_NAMES if f != "thumb"}
+    abd_of["thumb"] = 1  # T_ABD
     table: list[tuple[int, int, float]] = []
     for f, (joints, hf) in enumerate(zip(robot.finger_joints, robot.human_fingers, strict=True)):
         k = FINGER_NAMES.index(hf)
@@ -54,23 +67,32 @@ def auto_table(pair: HandPair) -> list[tuple[int, int, float]]:
         if hf == "thumb":
             free = list(h_joints)
             for j in moving:
-                if not free:
-                    break
-                h = max(free, key=lambda h: abs(cos(vr[j], vh[h])))
+                # a strongly lopsided curl actuator closes the thumb: rotation, MCP or IP, never
+                # the abduction
+                options = [h for h in free if not bends[j] or h != abd_of["thumb"]]
+                if not options:
+                    continue
+                h = max(options, key=lambda h: abs(cos(vr[j], vh[h])))
                 pairs.append((j, h))
                 free.remove(h)
         else:
             abd, flex = h_joints[0], h_joints[1:]
             rest = list(moving)
-            if rest:
-                j_abd = max(rest, key=lambda j: abs(cos(vr[j], vh[abd])))
+            spread = [j for j in rest if curl[j] == 0.0]  # abduction: not a curl actuator
+            if spread:
+                j_abd = max(spread, key=lambda j: abs(cos(vr[j], vh[abd])))
                 if abs(cos(vr[j_abd], vh[abd])) > _ABD_COS:
                     pairs.append((j_abd, abd))
                     rest.remove(j_abd)
             for i, j in enumerate(rest):
                 pairs.append((j, flex[min(i, len(flex) - 1)]))
         for j, h in pairs:
-            sign = 1.0 if cos(vr[j], vh[h]) >= 0 else -1.0
+            # a curl actuator paired with a flexion (or thumb opposition) joint closes the way it
+            # curls; other pairs take the sign of their fingertip velocities' dot product
+            if curl[j] != 0.0 and h != abd_of.get(hf, -1):
+                sign = curl[j]
+            else:
+                sign = 1.0 if cos(vr[j], vh[h]) >= 0 else -1.0
             span_r = float(robot.upper[j] - robot.lower[j])
             span_h = float(lim_h[h, 1] - lim_h[h, 0])
             table.append((j, h, sign * span_r / span_h))

@@ -1,69 +1,70 @@
 """The grasp suite: the same human grasp commands drive any imported hand to grasp and lift.
 
 Issue 6, item 4. One human command, the built-in generator's closing motion of the paradigmatic
-hand (:class:`~handsdvi.sim.operator.GraspIntent`: from :data:`~handsdvi.sim.operator.Q_OPEN`
-to :data:`~handsdvi.sim.operator.Q_POWER`, or :data:`~handsdvi.sim.operator.Q_PRECISION` for
-small objects), is carried onto a robot hand by a mapping (:func:`~handsdvi.mapping.make_mapping`
-on the hand in actuation coordinates, :class:`~handsdvi.mapping.ActuatedHand`) and the robot
-grasps, lifts 10 cm and holds 3 s each object of a set, in MuJoCo, with real contact physics.
+hand (:class:`~handsdvi.sim.operator.GraspIntent` towards :data:`~handsdvi.sim.operator.Q_POWER`,
+or :data:`~handsdvi.sim.operator.Q_PRECISION` for small objects), is carried onto a robot hand by
+a mapping (:func:`~handsdvi.mapping.make_mapping` on the hand in actuation coordinates,
+:class:`~handsdvi.mapping.ActuatedHand`) and the robot grasps, lifts 10 cm and holds 3 s each
+object of a set, in MuJoCo, with real contact physics.
 
-Status: the pipeline runs on every hand, but no hand lifts an object yet (success rate 0 on
-Allegro, Barrett and the paradigmatic hand with every mapping). Two causes were found: the
-open-hand pairing of :class:`~handsdvi.mapping.HandPair` at ``a = 0`` is poor for some hands
-(Allegro's thumb points down and back: scale 3.3, fingertip-shape errors of 14-20 cm), and the
-object placement under a loose fist lets the fingers curl distal of the object and push it
-towards the wrist. Both are open work (issue 6).
+Status (open work, issue 6): the pipeline runs on every hand, but no trial succeeds yet. Since
+the pairing of the two hands was mended (:class:`~handsdvi.mapping.HandPair`: finger-length
+scale, curled fingertips fixing the palm side; Allegro's fingertip-shape error fell from 21 to
+5-7 cm), the failures are in the grasp itself: the planner's point cloud (below) is too crude
+to predict where a finger really meets the object, the open hand of some mappings is narrower
+than the object (no clear placement), and objects that are squeezed slip out of the fingers
+during the lift even with a servo force of tens of newtons (parallel-jaw gripper on a 4 cm
+cube: seen, not yet explained). See docs/architecture.md, "Grasp suite".
+
+The command
+-----------
+The human pre-shapes (closure -0.5: wider than the relaxed hand, as the grip aperture of a
+reach-to-grasp opens wider than the object), closes through the grasp posture (closure 1) and
+on to closure 1.4 (squeezing), clipped to the human joint limits; 101 samples, each mapped onto
+the robot (a warm-started mapping gets 3 passes per sample).
 
 Scene
 -----
 The hand's MJCF (``ImportedHand.mjcf``) is attached (:meth:`mujoco.MjSpec.attach`) under a
-*mocap* body, the mount, that the script moves (a stiff, ideal arm); below it a floor and one
-free object. The scene's options: time step 2 ms (the hand's own when smaller), implicit-fast
-integration, elliptic friction cones with ``impratio`` 10 (stable grasps without creep).
-Objects touch every hand geometry and the floor (``contype = conaffinity = 3``: the importer's
-hand geoms have ``contype 1, conaffinity 2``, the floor ``1, 1``).
+free body, the mount, welded (stiffly) to a *mocap* target that the script moves (an ideal arm;
+the weld gives the hand real velocities, which friction needs); a floor far below; one free
+object *presented* 30 cm up: held by a weld (``presenter``) until the hand has closed and
+squeezed, then let go, as the experimenter presents and releases the object in seed 003 §4.3.
+Options: time step 2 ms (the hand's own when smaller), implicit-fast integration, elliptic
+friction cones with ``impratio`` 10. Objects touch every hand geometry
+(``contype = conaffinity = 3``). Servo gains: the importer's 10 Hz rule (``kp = I w^2``) times
+``gain_scale**2`` (default 3: 30 Hz), ``kv`` times ``gain_scale``, still critically damped;
+the importer's model is not changed. The SoftHand (``servo`` False) is driven by its torque
+motor (``torque_fraction`` of its upper limit, ramped with the closure).
 
-Servo gains: the importer tunes each position servo to a 10 Hz bandwidth on the hand's own
-link inertia (``kp = I w^2``), which is a few tenths of N m/rad on light fingers: too soft to
-squeeze a 300 g object. The scene multiplies the bandwidth by ``gain_scale`` (default 3, i.e.
-30 Hz): ``kp`` by ``gain_scale**2`` and ``kv`` by ``gain_scale``, still critically damped.
-The importer's model is not changed. The SoftHand (``servo`` False) is driven by its torque
-motor: the closing torque ramps with the closure to ``torque_fraction`` of its upper limit.
-
-Hand pose (the approach rule)
------------------------------
-Everything is computed from the fingertips at the open and the closed commanded posture
-(``a_open``, ``a_closed``: the first and last mapped postures of the closing motion), in the
-frame of the hand's root body:
-
-* ``u`` = centroid of the closed fingertips - centroid of the open ones (the closing motion);
-* ``f`` = centroid of the open fingertips - the palm body's origin (the fingers' direction).
-
-If the closing motion has a component across the fingers (``|u_perp| >= 0.3 |u|`` with
-``u_perp = u - (u . f^) f^``: fingers that curl towards the palm, as in anthropomorphic hands),
-the *palm normal* is ``n = u_perp^`` and the hand comes palm down, fingers horizontal along
-world ``+x``. Otherwise (fingers that stick out of the palm and close towards its axis: Barrett,
-three-finger, parallel jaws) ``n = f^`` and the hand comes fingers down, the thumb on the
-``-x`` side. ``n`` points down (world ``-z``) in both cases.
-
-The object is put under the centroid of the closed fingertips (world ``x, y``). The hand starts
-with its lowest point 3 cm above the object and descends (minimum jerk, 10 cm/s mean) until the
-object's centre is level with the midpoint of the open and closed fingertip centroids (so that
-the object lies between the fingers), or until the first hand-object contact, whichever comes
-first.
+The planner (:func:`plan_grasp`)
+-------------------------------
+The hand's collision geometry is reduced to points (each geom's centre and two points along
+the longest axis of its bounding box, with its smallest half-size as thickness), labelled by
+finger (or palm), at 51 samples of the closing motion. The object is taken as a sphere of its
+half width ``r``. Candidate centres on a grid over the hand's reach are kept when the open
+hand clears them (every point more than ``r`` + thickness + 5 mm away) and at least two groups
+(fingers, palm) touch them during the closure; their score is the number of groups touching
+(+1 with the thumb), minus 4 times the *balance* (``|mean of the groups' unit pushes|``: 0 when
+the pushes cancel), minus a penalty for contacts after closure 0.8. For each candidate the
+world-down direction points from the open hand's centroid to the object and the thumb's
+opposition axis lies along world ``x``. The trial takes the best candidate at which MuJoCo
+finds no hand-object contact with the open hand; no candidate at all is a failed trial
+(``extra["reason"]``).
 
 Trial
 -----
-Settle 0.3 s; descend; close 1 s (the human posture goes from open to the grasp, minimum jerk;
-the mapped actuator targets are sent to the servos, ``ctrl = a``); squeeze 0.5 s; lift 10 cm
-(minimum jerk, 1 s); hold 3 s. ``lift_height`` is the object's rise at the end of the lift;
-``hold_time`` how long, after the lift, the object stays within 2 cm of its position relative
-to the mount at the end of the lift (up to 3 s). Success: ``lift_height >= 0.08`` m and the
-object held for the whole 3 s.
+Start 3 cm above the planned pose (raised further until the open hand clears the object);
+settle 0.3 s; descend (minimum jerk, 10 cm/s mean) until the pose or the first hand-object
+contact; close 1 s (minimum jerk; the mapped actuator targets go to the servos, ``ctrl = a``);
+squeeze 0.5 s; release; lift 10 cm (minimum jerk, 1 s); hold 3 s. ``lift_height`` is the
+object's rise from its release to the end of the lift; ``hold_time`` how long, after the lift,
+the object stays within 2 cm of its position relative to the mount (up to 3 s). Success:
+``lift_height >= 0.08`` m and the object held for the whole 3 s.
 
 ``shape_error`` is the fingertip-shape error of the mapping against the human posture: the
-RMS over the closing motion (101 samples) and the fingertips of ``|| x_r(a) - x_h* ||``, with
-``x_r(a)`` the robot fingertips of the mapped posture (kinematics, without contact) and
+RMS over the closing motion and the fingertips of ``|| x_r(a) - x_h* ||``, with ``x_r(a)`` the
+robot fingertips of the mapped posture (kinematics, without contact) and
 ``x_h* = pair.to_robot(human fingertips)`` (m).
 """
 
@@ -73,7 +74,7 @@ import math
 import sys
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -89,11 +90,12 @@ from handsdvi.sim.profiles import minimum_jerk
 __all__ = [
     "DEFAULT_OBJECTS",
     "SUITE_MAPPINGS",
+    "GraspPlan",
     "SuiteObject",
     "SuiteParams",
     "TrialResult",
-    "approach_pose",
     "build_scene",
+    "plan_grasp",
     "resolve_objects",
     "run_grasp_suite",
     "run_trial",
@@ -105,6 +107,9 @@ SUITE_MAPPINGS: tuple[str, ...] = ("joint", "fingertip", "virtual-sphere")
 """The mappings the suite runs (``auto`` tries each and keeps the best)."""
 
 _HAND_PREFIX = "hand/"
+_MAX_RISE = 0.2  # m: the highest start above the grasp
+_PATH_CHECKS = 6  # poses checked along the descent of a candidate
+_OPEN_CLEARANCE = 0.005  # m: the open hand's least clearance from a planned object
 
 
 @dataclass(frozen=True)
@@ -136,8 +141,13 @@ class SuiteObject:
 
     @property
     def half_height(self) -> float:
-        """Height of its centre above the floor when it rests (m)."""
+        """Height of its centre above its support when it rests (m)."""
         return float(self.size[2] if self.kind == "box" else self.size[0])
+
+    @property
+    def half_width(self) -> float:
+        """Half its width across the grasp (world ``x``) (m)."""
+        return float(self.size[0])
 
 
 DEFAULT_OBJECTS: tuple[SuiteObject, ...] = (
@@ -173,8 +183,8 @@ class SuiteParams:
         Mean descent speed (m/s).
     clearance : float
         Start gap between the hand's lowest point and the object's top (m).
-    approach : {"auto", "palm-down", "fingers-down"}
-        The approach rule's case (``auto``: chosen from the fingertip motion).
+    present_height : float
+        Height at which the object is presented (m).
     success_lift : float
         Least object rise at the end of the lift for a success (m).
     hold_tolerance : float
@@ -192,7 +202,7 @@ class SuiteParams:
     lift: float = 0.10
     descent_speed: float = 0.10
     clearance: float = 0.03
-    approach: str = "auto"
+    present_height: float = 0.3
     success_lift: float = 0.08
     hold_tolerance: float = 0.02
 
@@ -206,6 +216,7 @@ class SuiteParams:
             "lift",
             "descent_speed",
             "hold_tolerance",
+            "present_height",
         ):
             check_float(key, getattr(self, key), positive=True)
         for key in ("t_settle", "t_squeeze", "t_hold", "clearance", "success_lift"):
@@ -294,9 +305,25 @@ def _open(hand: Any) -> Any:
 
 # ---------------------------------------------------------------------- commands
 class _Command:
-    """The closing motion of one grasp type, mapped onto the hand (sampled, 101 points)."""
+    """The closing motion of one grasp type, mapped onto the hand (sampled, 101 points).
 
-    def __init__(self, hand: Any, mapping: str, precision: bool, n: int = 101) -> None:
+    The human pre-shapes (opens beyond the relaxed hand, closure ``preshape`` < 0, as the grip
+    aperture of a reach-to-grasp opens wider than the object), then closes through the grasp
+    posture (closure 1) on to closure ``squeeze`` (all clipped to the human joint limits): an
+    operator squeezing the object, so that the robot's servos press on it wherever it is
+    touched first.
+    """
+
+    def __init__(
+        self,
+        hand: Any,
+        mapping: str,
+        precision: bool,
+        n: int = 101,
+        preshape: float = -0.5,
+        squeeze: float = 1.4,
+    ) -> None:
+        from handsdvi.kinematics.paradigmatic import ParadigmaticHand
         from handsdvi.mapping import ActuatedHand, HandPair, make_mapping
 
         robot = ActuatedHand(hand)
@@ -304,14 +331,16 @@ class _Command:
         mp = make_mapping(mapping, pair)
         intent = GraspIntent(OperatorProfile("suite", style_deg=0.0, repeat_deg=0.0), [Grasp(1.0)])
         grasp = Grasp(1.0, precision=1.0 if precision else 0.0)
+        lim = ParadigmaticHand().limits
         self.c = np.linspace(0.0, 1.0, n)
         mp.reset()
         A = np.empty((n, robot.lower.size))
         err2 = 0.0
         for i, c in enumerate(self.c):
-            q_h = intent.posture(grasp, float(c))
+            closure = preshape + float(c) * (squeeze - preshape)
+            q_h = np.clip(intent.posture(grasp, closure), lim[:, 0], lim[:, 1])
             # a warm-started mapping gets a few passes per sample (stream-like convergence)
-            for _ in range(5 if i == 0 else 2):
+            for _ in range(10 if i == 0 else 3):
                 mp.map(q_h, A[i])
             x_r = robot.fingertip_positions(A[i])
             x_h = pair.to_robot(pair.human_tips(q_h))
@@ -342,65 +371,174 @@ def _root_kinematics(hand: Any, a: FloatArray) -> tuple[FloatArray, FloatArray, 
     return np.array(d.site_xpos[sid]), np.array(d.xpos[pid]), d
 
 
-def approach_pose(
-    hand: Any, a_open: FloatArray, a_closed: FloatArray, approach: str = "auto"
-) -> tuple[FloatArray, str]:
-    """The mount's orientation for a grasp from above (the rule of the module docstring).
+class _NoPlacementError(ModelError):
+    """The planner found no placement (a failed trial, not a broken hand)."""
 
-    Parameters
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Where the hand goes for one object (the planner of the module docstring).
+
+    Attributes
     ----------
-    hand : ImportedHand
-    a_open, a_closed : ndarray, shape (n_a,)
-        Open and closed commanded actuation.
-
-    Returns
-    -------
     R : ndarray, shape (3, 3)
         World-from-root rotation of the mount.
-    style : {"palm-down", "fingers-down"}
-        Which case of the rule applied.
-    approach : {"auto", "palm-down", "fingers-down"}
-        Force one case of the rule (``auto``: the rule decides).
+    center : ndarray, shape (3,)
+        The object's centre in the hand's root frame at the grasp.
+    s_contact : float
+        The closure at which the last finger group of the plan touches the object.
+    groups : int
+        Finger groups (fingers, and the palm) the plan expects to touch the object.
+    balance : float
+        ``|mean of the groups' unit contact normals|`` (0: the pushes cancel).
     """
-    X_o, palm, _ = _root_kinematics(hand, a_open)
-    X_c, _, _ = _root_kinematics(hand, a_closed)
-    u = X_c.mean(axis=0) - X_o.mean(axis=0)
-    f = X_o.mean(axis=0) - palm
-    f_hat = f / max(float(np.linalg.norm(f)), 1e-9)
-    u_perp = u - float(u @ f_hat) * f_hat
-    curls = float(np.linalg.norm(u_perp)) >= 0.3 * float(np.linalg.norm(u)) > 1e-6
-    if approach == "palm-down" and float(np.linalg.norm(u_perp)) > 1e-6:
-        curls = True
-    elif approach == "fingers-down":
-        curls = False
-    if curls:
-        n = u_perp / float(np.linalg.norm(u_perp))
-        e1 = f_hat
-        style = "palm-down"
-    else:
-        n = f_hat
-        # thumb -> other fingers, across the approach axis (the thumb's side is world -x)
-        thumb = [i for i, h in enumerate(hand.human_fingers) if h == "thumb"]
-        k = thumb[0] if thumb else 0
-        others = [i for i in range(X_o.shape[0]) if i != k]
-        v = X_o[others].mean(axis=0) - X_o[k] if others else np.array([1.0, 0.0, 0.0])
-        v = v - float(v @ n) * n
-        if float(np.linalg.norm(v)) < 1e-6:  # any direction across n
-            v = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
-        e1 = v / float(np.linalg.norm(v))
-        style = "fingers-down"
-    e1 = e1 - float(e1 @ n) * n
-    e1 /= float(np.linalg.norm(e1))
-    H = np.column_stack([e1, np.cross(n, e1), n])
-    F = np.column_stack([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
-    return F @ H.T, style
+
+    R: FloatArray
+    center: FloatArray
+    s_contact: float
+    groups: int
+    balance: float
+
+
+class _HandCloud:
+    """Points on the hand's collision geometry along the closing motion, with finger labels.
+
+    Each collision geom gives its centre and two points along the longest axis of its
+    bounding box (at 0.7 of its half-length), with a thickness (the smallest half-size); the
+    label is the finger whose fingertip body descends from the geom's body (-1: the palm).
+    """
+
+    def __init__(self, hand: Any, A: FloatArray) -> None:
+        mj = require_mujoco()
+        model = hand.model
+        d = mj.MjData(model)
+        coll = np.flatnonzero((model.geom_contype != 0) | (model.geom_conaffinity != 0))
+        tip_bodies = [model.body(b).id for b in hand.fingertip_bodies]
+        parent = model.body_parentid
+
+        palm = model.body(hand.palm_body).id
+
+        def finger_of(body: int) -> int:
+            for f, tb in enumerate(tip_bodies):
+                b = tb
+                while b > 0 and b != palm:
+                    if b == body:
+                        return f
+                    b = int(parent[b])
+            return -1
+
+        local, thick, label, gid = [], [], [], []
+        for g in coll:
+            centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            ax = int(np.argmax(half))
+            e = np.zeros(3)
+            e[ax] = 0.7 * half[ax]
+            for off in (np.zeros(3), e, -e):
+                local.append(centre + off)
+                thick.append(float(np.min(half)))
+                label.append(finger_of(int(model.geom_bodyid[g])))
+                gid.append(int(g))
+        self.thickness = np.array(thick)
+        self.label = np.array(label, dtype=np.intp)
+        L = np.array(local)
+        G = np.array(gid, dtype=np.intp)
+        self.points = np.empty((A.shape[0], L.shape[0], 3))
+        for i, a in enumerate(A):
+            d.qpos[:] = model.qpos0
+            d.qpos[hand.qpos_indices] = hand.joints_from_actuators(a)
+            mj.mj_kinematics(model, d)
+            Rg = d.geom_xmat[G].reshape(-1, 3, 3)
+            self.points[i] = d.geom_xpos[G] + np.einsum("kij,kj->ki", Rg, L)
+
+
+def plan_grasp(hand: Any, cmd: _Command, obj: SuiteObject, max_plans: int = 40) -> list[GraspPlan]:
+    """Candidate grasps of ``obj`` for the closing motion ``cmd``, best first (module docstring).
+
+    Raises
+    ------
+    ModelError
+        No placement where two finger groups close on the object.
+    """
+    step = max(1, (len(cmd.c) - 1) // 50)
+    idx = np.arange(0, len(cmd.c), step)
+    cloud = _HandCloud(hand, cmd.A[idx])
+    Y, t, lab = cloud.points, cloud.thickness, cloud.label
+    r = obj.half_width
+    lo = Y.reshape(-1, 3).min(axis=0)
+    hi = Y.reshape(-1, 3).max(axis=0)
+    spacing = max(0.004, min(0.5 * r, float(np.max(hi - lo)) / 24.0))
+    axes = [np.arange(lo[k], hi[k] + 1e-9, spacing) for k in range(3)]
+    P = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    groups = np.unique(lab)
+    thumb = [i for i, f in enumerate(hand.human_fingers) if f == "thumb"]
+    found: list[tuple[tuple[float, int, float, float], FloatArray]] = []
+    for chunk in np.array_split(P, max(1, P.shape[0] // 1500)):
+        # D: (S, K, C) clearance of each hand point from the object sphere
+        diff = Y[:, :, None, :] - chunk[None, None, :, :]
+        dist = np.linalg.norm(diff, axis=-1)
+        D = dist - t[None, :, None] - r
+        clear = np.all(D[0] > _OPEN_CLEARANCE, axis=0)  # (C,)
+        hit = D <= 0.0
+        first = np.where(hit.any(axis=0), hit.argmax(axis=0), -1)  # (K, C)
+        for c in np.flatnonzero(clear):
+            fk = first[:, c]
+            touched = fk >= 0
+            if not touched.any():
+                continue
+            normals = []
+            s_last = 0.0
+            n_groups = 0
+            has_thumb = False
+            for g in groups:
+                sel = touched & (lab == g)
+                if not sel.any():
+                    continue
+                k = np.flatnonzero(sel)
+                u = -diff[fk[k], k, c] / dist[fk[k], k, c][:, None]  # pushes on the object
+                m = u.mean(axis=0)
+                normals.append(m / max(float(np.linalg.norm(m)), 1e-9))
+                s_last = max(s_last, float(cmd.c[idx[int(fk[k].min())]]))
+                n_groups += 1
+                has_thumb |= bool(thumb) and g == thumb[0]
+            if n_groups < 2:
+                continue
+            balance = float(np.linalg.norm(np.mean(normals, axis=0)))
+            score = n_groups + float(has_thumb) - 4.0 * balance - 2.0 * max(0.0, s_last - 0.8)
+            found.append(((score, n_groups, -balance, -s_last), chunk[c]))
+    if not found:
+        raise _NoPlacementError(
+            f"grasp suite: no placement of {obj.name} where two finger groups of hand "
+            f"{hand.name!r} close on it; the mapped closing motion does not close around an "
+            "object of that size"
+        )
+    found.sort(key=lambda kp: kp[0], reverse=True)
+    tips = [int(np.flatnonzero(lab == f)[0]) for f in range(len(hand.fingertip_sites))]
+    k0 = thumb[0] if thumb else 0
+    others = [tips[f] for f in range(len(tips)) if f != k0]
+    o0 = Y[0, others].mean(axis=0) - Y[0, tips[k0]]  # open: the tips are apart
+    if float(np.linalg.norm(o0)) < 1e-9:
+        o0 = np.array([1.0, 0.0, 0.0])
+    W = np.column_stack([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+    plans = []
+    for key, p in found[:max_plans]:
+        # the opposition axis along world x exactly (a gripper's jaw faces stay vertical);
+        # world down: from the open hand towards the object, across that axis
+        o = o0 / max(float(np.linalg.norm(o0)), 1e-12)
+        n = p - Y[0].mean(axis=0)
+        n = n - float(n @ o) * o
+        if float(np.linalg.norm(n)) < 1e-6:
+            n = np.cross(o, [1.0, 0.0, 0.0] if abs(o[0]) < 0.9 else [0.0, 1.0, 0.0])
+        n = n / float(np.linalg.norm(n))
+        H = np.column_stack([o, np.cross(n, o), n])
+        plans.append(GraspPlan(W @ H.T, p, -key[3], key[1], -key[2]))
+    return plans
 
 
 # ---------------------------------------------------------------------- scene
 def build_scene(
     hand: Any, obj: SuiteObject, params: SuiteParams | None = None, R: FloatArray | None = None
 ) -> Any:
-    """The MuJoCo scene of one trial: mount (mocap) + hand, floor, one free object.
+    """The MuJoCo scene of one trial: the hand on a mount, floor, one presented free object.
 
     Parameters
     ----------
@@ -413,7 +551,8 @@ def build_scene(
     Returns
     -------
     mujoco.MjModel
-        Bodies ``mount``, ``object``; the hand's elements prefixed ``hand/``.
+        Bodies ``target`` (mocap), ``mount`` (free, welded to the target by ``arm``), ``object``
+        (held by the weld ``presenter``, active); the hand's elements prefixed ``hand/``.
 
     Raises
     ------
@@ -435,11 +574,29 @@ def build_scene(
     )
     quat = np.zeros(4)
     mj.mju_mat2Quat(quat, np.ascontiguousarray(R if R is not None else np.eye(3)).ravel())
-    mount = world.add_body(name="mount", mocap=True, pos=[0, 0, 0.5], quat=quat)
+    # the mount is a free body welded to a mocap target: moving the target moves the hand with
+    # real velocities (a mocap body itself is teleported, and its contacts see no velocity:
+    # friction could never drag an object along)
+    world.add_body(name="target", mocap=True, pos=[0, 0, 0.5], quat=quat)
+    mount = world.add_body(name="mount", pos=[0, 0, 0.5], quat=quat)
+    mount.add_freejoint(name="mount_free")
+    mount.explicitinertial = True  # a wrist flange of its own (hands whose root moves)
+    mount.mass, mount.inertia = 0.1, [1e-4, 1e-4, 1e-4]
+    arm = spec.add_equality()
+    arm.name, arm.type, arm.objtype = "arm", mj.mjtEq.mjEQ_WELD, mj.mjtObj.mjOBJ_BODY
+    arm.name1, arm.name2 = "mount", "target"
+    arm_data = np.zeros(12)
+    arm_data[6] = 1.0  # relpose: identity
+    arm_data[10] = 1.0
+    arm.data = arm_data
+    arm.solref = [2.0 * spec.option.timestep, 1.0]
+    arm.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
     try:
         child = mj.MjSpec.from_string(hand.mjcf)
     except ValueError as e:
         raise ModelError(f"grasp suite: the hand MJCF of {hand.name!r} does not parse: {e}") from e
+    for g in list(child.worldbody.geoms):  # the hand's own scenery (floors): not the hand
+        child.delete(g)
     try:
         spec.attach(child, prefix=_HAND_PREFIX, frame=mount.add_frame())
     except ValueError as e:
@@ -453,8 +610,16 @@ def build_scene(
                 b[1] *= s * s
                 b[2] *= s
                 act.gainprm, act.biasprm = g, b
-    body = world.add_body(name="object", pos=[0, 0, obj.half_height + 0.001])
+    body = world.add_body(name="object", pos=[0.0, 0.0, p.present_height])
     body.add_freejoint(name="object_free")
+    weld = spec.add_equality()
+    weld.name, weld.type, weld.objtype = "presenter", mj.mjtEq.mjEQ_WELD, mj.mjtObj.mjOBJ_BODY
+    weld.name1 = "object"
+    data = np.zeros(12)
+    data[10] = 1.0  # relpose zero: the reference pose; torque scale 1
+    weld.data = data
+    weld.solref = [2.0 * spec.option.timestep, 1.0]  # as stiff as the step allows
+    weld.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
     kind = {
         "sphere": mj.mjtGeom.mjGEOM_SPHERE,
         "cylinder": mj.mjtGeom.mjGEOM_CYLINDER,
@@ -472,6 +637,9 @@ def build_scene(
         contype=3,
         conaffinity=3,
         condim=4,
+        priority=1,  # its contact parameters win over the hand's
+        solref=[2.0 * spec.option.timestep, 1.0],
+        solimp=[0.95, 0.99, 0.001, 0.5, 2.0],
         rgba=[0.85, 0.45, 0.2, 1.0],
     )
     try:
@@ -491,6 +659,7 @@ def run_trial(
     mapping: str = "fingertip",
     params: SuiteParams | None = None,
     _command: _Command | None = None,
+    observer: Callable[[str, Any, Any], None] | None = None,
 ) -> TrialResult:
     """Grasp, lift and hold one object with one hand and one mapping.
 
@@ -501,6 +670,9 @@ def run_trial(
     obj : SuiteObject
     mapping : {"joint", "fingertip", "virtual-sphere"}
     params : SuiteParams, optional
+    observer : callable, optional
+        ``observer(phase, model, data)`` after every step of the phases ``descend``,
+        ``close``, ``lift``, ``hold``: to render or inspect the trial.
 
     Returns
     -------
@@ -521,12 +693,24 @@ def run_trial(
     if mapping == "auto":
         raise DataError("run_trial: pass one mapping; 'auto' is run_grasp_suite's")
     cmd = _command or _Command(h, mapping, obj.precision)
-    R, style = approach_pose(h, cmd.A[0], cmd.A[-1], p.approach)
+    try:
+        plans = plan_grasp(h, cmd, obj)
+    except _NoPlacementError as e:  # the mapped motion cannot close on this object: a failure
+        return TrialResult(
+            object=obj.name,
+            mapping=mapping,
+            success=False,
+            lift_height=0.0,
+            hold_time=0.0,
+            shape_error=cmd.shape_error,
+            wall_time=time.perf_counter() - t0,
+            extra={"reason": str(e)},
+        )
+    R = plans[0].R
     model = build_scene(h, obj, p, R)
     d = mj.MjData(model)
     dt = float(model.opt.timestep)
 
-    # hand joints and actuators in the scene
     def jid(name: str) -> int:
         return int(mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, _HAND_PREFIX + name))
 
@@ -546,17 +730,8 @@ def run_trial(
     hand_geoms = hand_bodies[model.geom_bodyid]
     hand_geoms &= (model.geom_contype != 0) | (model.geom_conaffinity != 0)
 
-    # heights along the approach, in world coordinates relative to the mount
-    X_o, _palm, dk = _root_kinematics(h, cmd.A[0])
-    X_c, _, _ = _root_kinematics(h, cmd.A[-1])
-    g_c = R @ X_c.mean(axis=0)
-    z_mid = 0.5 * float((R @ X_o.mean(axis=0))[2] + g_c[2])
-    coll = (h.model.geom_contype != 0) | (h.model.geom_conaffinity != 0)
-    low = float(np.min((dk.geom_xpos[coll] @ R.T)[:, 2] - h.model.geom_rbound[coll]))
-    z_obj = obj.half_height
-    mount_xy = -g_c[:2]
-    z_start = z_obj + obj.half_height + p.clearance - low
-    z_goal = min(z_obj - z_mid, z_start)
+    p_obj = np.array([0.0, 0.0, p.present_height])
+    presenter = int(mj.mj_name2id(model, mj.mjtObj.mjOBJ_EQUALITY, "presenter"))
 
     def command(s: float) -> None:
         if h.servo:
@@ -565,14 +740,6 @@ def run_trial(
             hi = np.asarray(h.ctrl_range)[:, 1]
             d.ctrl[aid] = p.torque_fraction * min(max(s, 0.0), 1.0) * hi
 
-    d.qpos[qadr] = h.joints_from_actuators(cmd.A[0])
-    d.mocap_pos[0] = [mount_xy[0], mount_xy[1], z_start]
-    command(0.0)
-    mj.mj_forward(model, d)
-
-    def steps(duration: float) -> int:
-        return max(1, round(duration / dt))
-
     def touching() -> bool:
         for c in d.contact[: d.ncon]:
             g1, g2 = int(c.geom1), int(c.geom2)
@@ -580,21 +747,62 @@ def run_trial(
                 return True
         return False
 
-    def mount_pos(z: float) -> None:
-        d.mocap_pos[0] = [mount_xy[0], mount_xy[1], z]
+    mount_q = int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, "mount_free")])
+
+    def mount_at(z: float, teleport: bool = False) -> None:
+        d.mocap_pos[0] = [goal[0], goal[1], goal[2] + z]
+        if teleport:  # the mount too, at rest (before the trial starts)
+            d.qpos[mount_q : mount_q + 3] = d.mocap_pos[0]
+            d.qpos[mount_q + 3 : mount_q + 7] = d.mocap_quat[0]
+            d.qvel[:] = 0.0
+
+    # the first candidate whose open hand clears the object (MuJoCo's own collision test),
+    # then the start: above it, raised further until it clears the object on the way down
+    d.qpos[qadr] = h.joints_from_actuators(cmd.A[0])
+    command(0.0)
+    quat = np.zeros(4)
+    plan = plans[0]
+    for cand in plans:
+        mj.mju_mat2Quat(quat, np.ascontiguousarray(cand.R).ravel())
+        d.mocap_quat[0] = quat
+        goal = p_obj - cand.R @ cand.center
+        clear = True
+        for k in range(_PATH_CHECKS + 1):  # the grasp pose and the way down to it
+            mount_at(p.clearance * k / _PATH_CHECKS, teleport=True)
+            mj.mj_forward(model, d)
+            if touching():
+                clear = False
+                break
+        if clear:
+            plan = cand
+            break
+    R = plan.R
+    mj.mju_mat2Quat(quat, np.ascontiguousarray(R).ravel())
+    d.mocap_quat[0] = quat
+    rise = p.clearance
+    goal = p_obj - R @ plan.center
+    while True:
+        mount_at(rise, teleport=True)
+        mj.mj_forward(model, d)
+        if not touching() or rise >= _MAX_RISE:
+            break
+        rise += 0.01
+
+    def steps(duration: float) -> int:
+        return max(1, round(duration / dt))
 
     for _ in range(steps(p.t_settle)):
         mj.mj_step(model, d)
-    rest_z = float(d.xpos[obj_body][2])
-    # descent
-    t_desc = max(0.2, (z_start - z_goal) / p.descent_speed)
-    z = z_start
+    # descent: to the grasp, or to the first hand-object contact
+    n = steps(max(0.2, rise / p.descent_speed))
+    z = rise
     contact = False
-    n = steps(t_desc)
     for i in range(n):
-        z = z_start + (z_goal - z_start) * minimum_jerk((i + 1) / n)
-        mount_pos(z)
+        z = rise * (1.0 - minimum_jerk((i + 1) / n))
+        mount_at(z)
         mj.mj_step(model, d)
+        if observer:
+            observer("descend", model, d)
         if touching():
             contact = True
             break
@@ -603,18 +811,25 @@ def run_trial(
     for i in range(n):
         command(minimum_jerk((i + 1) / n))
         mj.mj_step(model, d)
+        if observer:
+            observer("close", model, d)
     for _ in range(steps(p.t_squeeze)):
         mj.mj_step(model, d)
+        if observer:
+            observer("close", model, d)
+    d.eq_active[presenter] = 0  # the presenter lets go
+    rest_z = float(d.xpos[obj_body][2])
     # lift
     n = steps(p.t_lift)
     for i in range(n):
-        mount_pos(z + p.lift * minimum_jerk((i + 1) / n))
+        mount_at(z + p.lift * minimum_jerk((i + 1) / n))
         mj.mj_step(model, d)
+        if observer:
+            observer("lift", model, d)
     lift_height = float(d.xpos[obj_body][2]) - rest_z
-    z_top = z + p.lift
 
     def rel() -> FloatArray:
-        out: FloatArray = R.T @ (d.xpos[obj_body] - np.array([mount_xy[0], mount_xy[1], z_top]))
+        out: FloatArray = R.T @ (d.xpos[obj_body] - d.qpos[mount_q : mount_q + 3])
         return out
 
     held = rel()
@@ -622,6 +837,8 @@ def run_trial(
     hold_time = p.t_hold
     for i in range(n):
         mj.mj_step(model, d)
+        if observer:
+            observer("hold", model, d)
         if float(np.linalg.norm(rel() - held)) > p.hold_tolerance:
             hold_time = i * dt
             break
@@ -640,7 +857,7 @@ def run_trial(
         shape_error=cmd.shape_error,
         contact_at_descent=contact,
         wall_time=time.perf_counter() - t0,
-        extra={"style": style},
+        extra={"s_contact": plan.s_contact, "groups": plan.groups, "balance": plan.balance},
     )
 
 

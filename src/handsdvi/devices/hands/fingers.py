@@ -9,6 +9,7 @@ Human fingers (a guess, reported as one)
     where ``dist`` is the distance of its branch point (where its branch leaves the rest of the
     hand) from the line fitted through the other fingers' branch points and ``rms`` is how far
     those lie from that line. The others become index, middle, ring, little in model order.
+    Two fingers (a gripper's jaws) become thumb and index, in model order.
 Order
     Fingertips are stacked thumb first (handsdvi's convention) when every finger has a human
     finger; otherwise in model order, named ``finger_<k>``. A hand file's ``fingers`` give names,
@@ -105,13 +106,15 @@ def guess_human_fingers(
     humans : list of str or None
         One entry of :data:`HUMAN_FINGERS` per finger, or None.
     how : str
-        ``"names"``, ``"geometry"`` or ``"none"``: which rule gave the answer.
+        ``"names"``, ``"geometry"``, ``"pair"`` or ``"none"``: which rule gave the answer.
     """
     m = len(branch_names)
     by_name = [_name_matches(ns) for ns in branch_names]
     if all(h is not None for h in by_name) and len(set(by_name)) == m:
         return by_name, "names"
-    if m < 3 or m > len(HUMAN_FINGERS):
+    if m == 2:  # two opposed fingers (a gripper's jaws): thumb and index, in model order
+        return ["thumb", "index"], "pair"
+    if m < 2 or m > len(HUMAN_FINGERS):
         return [None] * m, "none"
     P = np.asarray(branch_points, dtype=float)
     score = np.zeros(m)
@@ -250,6 +253,11 @@ def guess_tips(
             f"human fingers guessed from geometry: {thumb} is the thumb (its branch stands out of "
             f"the row the other fingers form), the others index, middle, ... in model order: "
             f"{pairs}. Set `human` per finger in the hand file."
+        )
+    elif how == "pair":
+        warn.append(
+            f"human fingers guessed for two opposed fingers: {pairs} (model order). Set "
+            "`human` per finger in the hand file."
         )
     else:
         warn.append(
