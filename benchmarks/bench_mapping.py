@@ -4,7 +4,8 @@ The robot is a 4-finger, 16-joint hand of serial chains (an Allegro-sized layout
 frame turned against the human's); the human posture moves along a power closure, as a 1 kHz
 stream would. Target: median <= 50 us per frame for each mapping. Baselines, same run: the same
 mapping done plainly (fingertip: 20 damped least-squares iterations from the open posture,
-without warm start; virtual sphere: SVD pseudo-inverses; joint: a Python loop over the table).
+without warm start; virtual sphere: SVD pseudo-inverses; joint: a Python loop over the table;
+auto, the synergy-space mapping: its base joint mapping).
 """
 
 from __future__ import annotations
@@ -74,10 +75,12 @@ def main() -> list[str]:
             q[j] += g * (q_h[h] - pair.q_human_open[h])
         np.clip(q, pair.robot.lower, pair.robot.upper, out=out)
 
-    for name in ("joint", "fingertip", "virtual-sphere"):
+    for name in ("joint", "fingertip", "virtual-sphere", "auto"):
         m = make_mapping(name, pair)
         ours = functools.partial(frame, m)
-        if name == "fingertip":
+        if name == "auto":  # baseline: its base mapping (joint), one frame
+            naive = functools.partial(frame, make_mapping("joint", pair))
+        elif name == "fingertip":
             naive = functools.partial(frame, make_mapping(name, pair, iterations=20), True)
         elif name == "joint":
             naive = functools.partial(joint_loop, auto_table(pair))

@@ -13,7 +13,9 @@ from handsdvi.mapping import (
     ChainHand,
     HandMapping,
     HandPair,
+    SynergyMapping,
     auto_table,
+    default_human_postures,
     make_mapping,
     mapping_names,
     robot_synergies,
@@ -135,6 +137,34 @@ def test_robot_synergies_of_the_same_hand_are_the_human_ones() -> None:
         S_h = SynergyBasis.fit(Q, n_components=2)
     assert abs(float(S_r.S[:, 0] @ S_h.S[:, 0])) > 0.999
     assert S_r.names == pair.robot.joint_names
+
+
+def test_synergy_mapping_of_the_same_hand_follows_the_synergies() -> None:
+    """``auto``: a posture in the span of the first k human synergies maps exactly as its base
+    mapping does (the same hand: the identity), one outside it to its projection."""
+    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
+    Q = default_human_postures(9)
+    m = SynergyMapping(pair, postures=Q, n_synergies=3)
+    base = make_mapping("joint", pair)
+    q = m.human.reconstruct(np.array([0.3, -0.1, 0.05]))  # in the span
+    np.testing.assert_allclose(
+        m.map(q), np.clip(base.map(q), HAND.limits[:, 0], HAND.limits[:, 1]), atol=1e-9
+    )
+    out = np.empty(20)
+    assert m.map(Q[5], out) is out
+    z = m.human.project(Q[5])
+    np.testing.assert_allclose(out, np.clip(m.human.reconstruct(z), *HAND.limits.T), atol=1e-9)
+    assert m.synergies().S.shape == (20, 3)
+
+
+def test_synergy_mapping_bad_input() -> None:
+    pair = HandPair(_human_robot(), q_robot_open=HUMAN_OPEN, q_human_open=HUMAN_OPEN)
+    with pytest.raises(DataError, match=r"\(N, 20\)"):
+        SynergyMapping(pair, postures=np.zeros((10, 19)))
+    with pytest.raises(DataError, match="n_synergies"):
+        SynergyMapping(pair, postures=default_human_postures(2)[:3], n_synergies=3)
+    with pytest.raises(DataError, match="base"):
+        SynergyMapping(pair, base="auto")
 
 
 def test_two_finger_gripper_pairs_without_rotation() -> None:

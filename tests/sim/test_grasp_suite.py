@@ -69,11 +69,11 @@ def test_suite_runs_on_allegro() -> None:
     _check(res, 1)
 
 
-def test_auto_reports_every_mapping() -> None:
-    res = run_grasp_suite("parallel-jaw", "auto", objects="box-4")
-    assert set(res["by_mapping"]) == {"joint", "fingertip", "virtual-sphere"}
+def test_all_reports_every_mapping() -> None:
+    res = run_grasp_suite("parallel-jaw", "all", objects="box-4")
+    assert set(res["by_mapping"]) == {"joint", "fingertip", "virtual-sphere", "auto"}
     assert res["mapping"] in res["by_mapping"]
-    assert len(res["all_results"]) == 3
+    assert len(res["all_results"]) == 4
 
 
 def test_bad_input() -> None:
@@ -92,6 +92,6 @@ def test_bad_input() -> None:
 def test_full_suite_every_mapping(name: str) -> None:
     if name != "three-finger" and shared_hand_path(name) is None:
         pytest.skip("../shared absent")
-    res = run_grasp_suite(name, "auto")
+    res = run_grasp_suite(name, "all")
     _check(res, len(DEFAULT_OBJECTS))
     print(name, res["by_mapping"])  # the achieved rates (the 0.8 target: see the report)

@@ -56,7 +56,11 @@ def plot_suite(res: dict[str, Any], path: Path) -> Path:
 def grasp_suite(
     hand: Annotated[str, typer.Option(help="Hand: a name of `hands list` or a URDF/MJCF path.")],
     mapping: Annotated[
-        str, typer.Option(help="Mapping: joint, fingertip, virtual-sphere or auto.")
+        str,
+        typer.Option(
+            help="Mapping: joint, fingertip, virtual-sphere, auto (synergy space, robot "
+            "synergies inherited from the human's) or all (each, keep the best)."
+        ),
     ] = "fingertip",
     objects: Annotated[
         str | None, typer.Option(help="Comma-separated object names (default: all).")

@@ -1,6 +1,6 @@
 """Mapping paradigmatic-hand postures and synergies onto robot hands of any kinematics."""
 
-from handsdvi.mapping.auto import robot_synergies
+from handsdvi.mapping.auto import SynergyMapping, default_human_postures, robot_synergies
 from handsdvi.mapping.base import HUMAN_OPEN, HandMapping, HandPair, make_mapping, mapping_names
 from handsdvi.mapping.fingertip import FingertipMapping
 from handsdvi.mapping.imported import ActuatedHand
@@ -17,8 +17,10 @@ __all__ = [
     "HandPair",
     "JointMapping",
     "RobotHand",
+    "SynergyMapping",
     "VirtualSphereMapping",
     "auto_table",
+    "default_human_postures",
     "make_mapping",
     "mapping_names",
     "robot_synergies",

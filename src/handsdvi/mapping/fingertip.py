@@ -13,6 +13,8 @@ between frames.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -53,7 +55,8 @@ class FingertipMapping(HandMapping):
         self.iterations = max(1, int(iterations))
         self._lam2 = check_float("damping", damping, positive=True) ** 2
         m = len(pair.robot.human_fingers)
-        self._eye = np.eye(3 * m)
+        self._A = np.empty((3 * m, 3 * m))
+        self._e = np.empty(3 * m)
         self._q = pair.q_robot_open.copy()
         self.residual = 0.0
 
@@ -70,13 +73,16 @@ class FingertipMapping(HandMapping):
         x_t = self.target(q_h).reshape(-1)
         q = self._q
         robot = self.robot
+        A, e = self._A, self._e
+        diag = A.reshape(-1)[:: A.shape[0] + 1]  # a view of A's diagonal
         for _ in range(self.iterations):
             p, J = tips_and_jacobian(robot, q)
-            e = x_t - p.reshape(-1)
-            dq = J.T @ np.linalg.solve(J @ J.T + self._lam2 * self._eye, e)
-            q = np.clip(q + dq, robot.lower, robot.upper)
-        self._q = q
-        self.residual = float(np.max(np.linalg.norm(e.reshape(-1, 3), axis=1)))
+            np.subtract(x_t, p.reshape(-1), out=e)
+            np.dot(J, J.T, out=A)
+            diag += self._lam2
+            q += J.T @ np.linalg.solve(A, e)
+            np.clip(q, robot.lower, robot.upper, out=q)
+        self.residual = math.sqrt(float(np.max(np.sum(e.reshape(-1, 3) ** 2, axis=1))))
         if out is None:
             return np.array(q)
         out[:] = q

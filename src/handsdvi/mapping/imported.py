@@ -52,6 +52,9 @@ class ActuatedHand:
         rng = np.asarray(hand.actuation_range, dtype=np.float64)
         self.lower, self.upper = rng[:, 0].copy(), rng[:, 1].copy()
         self._C = np.asarray(hand.C, dtype=np.float64)
+        self._identity = self._C.shape[0] == self._C.shape[1] and bool(
+            np.array_equal(self._C, np.eye(self._C.shape[0]))
+        )
         model = hand.model
         jid = [model.joint(name).id for name in hand.joint_names]
         self._hinge = np.asarray(model.jnt_type[jid] == 3, dtype=bool)  # mjJNT_HINGE
@@ -67,7 +70,7 @@ class ActuatedHand:
         )
 
     def _q(self, a: FloatArray) -> FloatArray:
-        return self._C @ a + self._d
+        return a + self._d if self._identity else self._C @ a + self._d
 
     def fingertip_positions(self, a: FloatArray) -> FloatArray:
         """Fingertips (m, 3), palm frame, for actuator positions ``a``."""
@@ -79,10 +82,8 @@ class ActuatedHand:
 
     def fingertips_and_jacobian(self, a: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Both, from one kinematic evaluation of the posture."""
-        q = self._q(a)
-        J = self.hand.fingertip_jacobians(q, out=self._J) @ self._C
-        tips = np.array(self.hand.fingertip_positions(q, out=self._tips))
-        return tips, np.asarray(J)
+        tips, J = self.hand.fingertips_and_jacobians(self._q(a), self._tips, self._J)
+        return np.array(tips), (np.array(J) if self._identity else np.asarray(J @ self._C))
 
     def finger_lengths(self, a: FloatArray) -> FloatArray:
         """Each finger's length (m,) at actuation ``a``.

@@ -74,7 +74,8 @@ import math
 import sys
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -103,11 +104,13 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-SUITE_MAPPINGS: tuple[str, ...] = ("joint", "fingertip", "virtual-sphere")
-"""The mappings the suite runs (``auto`` tries each and keeps the best)."""
+SUITE_MAPPINGS: tuple[str, ...] = ("joint", "fingertip", "virtual-sphere", "auto")
+"""The mappings the suite runs (``all`` runs each and keeps the best); ``auto`` is the
+synergy-space mapping (:class:`~handsdvi.mapping.SynergyMapping`)."""
 
 _HAND_PREFIX = "hand/"
 _MAX_RISE = 0.2  # m: the highest start above the grasp
+_HALVINGS = 3  # an unstable trial is rerun with half the step, this many times
 _PATH_CHECKS = 6  # poses checked along the descent of a candidate
 _OPEN_CLEARANCE = 0.005  # m: the open hand's least clearance from a planned object
 
@@ -185,6 +188,12 @@ class SuiteParams:
         Start gap between the hand's lowest point and the object's top (m).
     present_height : float
         Height at which the object is presented (m).
+    arm_timeconst : float
+        Time constant of the weld that carries the mount to its target (s; at least two
+        steps).
+    contact_timeconst : float
+        Time constant of the object's contacts (s; at least two steps; MuJoCo's default is
+        0.02, which lets a squeezed 4 cm cube sink 7 mm into the fingers).
     success_lift : float
         Least object rise at the end of the lift for a success (m).
     hold_tolerance : float
@@ -203,6 +212,8 @@ class SuiteParams:
     descent_speed: float = 0.10
     clearance: float = 0.03
     present_height: float = 0.3
+    arm_timeconst: float = 0.004
+    contact_timeconst: float = 0.004
     success_lift: float = 0.08
     hold_tolerance: float = 0.02
 
@@ -217,6 +228,8 @@ class SuiteParams:
             "descent_speed",
             "hold_tolerance",
             "present_height",
+            "arm_timeconst",
+            "contact_timeconst",
         ):
             check_float(key, getattr(self, key), positive=True)
         for key in ("t_settle", "t_squeeze", "t_hold", "clearance", "success_lift"):
@@ -286,12 +299,10 @@ def resolve_objects(objects: Sequence[str] | str | None) -> tuple[SuiteObject, .
 
 
 def _check_mapping(mapping: str) -> tuple[str, ...]:
-    if mapping == "auto":
+    if mapping == "all":
         return SUITE_MAPPINGS
     if mapping not in SUITE_MAPPINGS:
-        raise DataError(
-            f"mapping: unknown {mapping!r}; expected one of {[*SUITE_MAPPINGS, 'auto']}"
-        )
+        raise DataError(f"mapping: unknown {mapping!r}; expected one of {[*SUITE_MAPPINGS, 'all']}")
     return (mapping,)
 
 
@@ -581,7 +592,7 @@ def build_scene(
     mount = world.add_body(name="mount", pos=[0, 0, 0.5], quat=quat)
     mount.add_freejoint(name="mount_free")
     mount.explicitinertial = True  # a wrist flange of its own (hands whose root moves)
-    mount.mass, mount.inertia = 0.1, [1e-4, 1e-4, 1e-4]
+    mount.mass, mount.inertia = 1.0, [1e-2, 1e-2, 1e-2]
     arm = spec.add_equality()
     arm.name, arm.type, arm.objtype = "arm", mj.mjtEq.mjEQ_WELD, mj.mjtObj.mjOBJ_BODY
     arm.name1, arm.name2 = "mount", "target"
@@ -589,8 +600,8 @@ def build_scene(
     arm_data[6] = 1.0  # relpose: identity
     arm_data[10] = 1.0
     arm.data = arm_data
-    arm.solref = [2.0 * spec.option.timestep, 1.0]
-    arm.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
+    arm.solref = [max(p.arm_timeconst, 2.0 * spec.option.timestep), 1.0]
+    arm.solimp = [0.9, 0.95, 0.001, 0.5, 2.0]
     try:
         child = mj.MjSpec.from_string(hand.mjcf)
     except ValueError as e:
@@ -619,7 +630,7 @@ def build_scene(
     data[10] = 1.0  # relpose zero: the reference pose; torque scale 1
     weld.data = data
     weld.solref = [2.0 * spec.option.timestep, 1.0]  # as stiff as the step allows
-    weld.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
+    weld.solimp = [0.9, 0.95, 0.001, 0.5, 2.0]
     kind = {
         "sphere": mj.mjtGeom.mjGEOM_SPHERE,
         "cylinder": mj.mjtGeom.mjGEOM_CYLINDER,
@@ -638,7 +649,7 @@ def build_scene(
         conaffinity=3,
         condim=4,
         priority=1,  # its contact parameters win over the hand's
-        solref=[2.0 * spec.option.timestep, 1.0],
+        solref=[max(p.contact_timeconst, 2.0 * spec.option.timestep), 1.0],
         solimp=[0.95, 0.99, 0.001, 0.5, 2.0],
         rgba=[0.85, 0.45, 0.2, 1.0],
     )
@@ -686,12 +697,11 @@ def run_trial(
         The hand cannot be mapped (fingers without a human correspondence) or simulated.
     """
     t0 = time.perf_counter()
-    mj = require_mujoco()
     p = params or SuiteParams()
     h = _open(hand)
     _check_mapping(mapping)
-    if mapping == "auto":
-        raise DataError("run_trial: pass one mapping; 'auto' is run_grasp_suite's")
+    if mapping == "all":
+        raise DataError("run_trial: pass one mapping; 'all' is run_grasp_suite's")
     cmd = _command or _Command(h, mapping, obj.precision)
     try:
         plans = plan_grasp(h, cmd, obj)
@@ -706,8 +716,44 @@ def run_trial(
             wall_time=time.perf_counter() - t0,
             extra={"reason": str(e)},
         )
-    R = plans[0].R
-    model = build_scene(h, obj, p, R)
+    mj = require_mujoco()
+    model = build_scene(h, obj, p, plans[0].R)
+    for k in range(_HALVINGS + 1):
+        model.opt.timestep = float(model.opt.timestep) / (2.0 if k else 1.0)
+        with _mujoco_warnings_caught(mj):
+            out = _simulate(h, obj, mapping, cmd, plans, p, model, observer, t0)
+        if out is not None:
+            return out
+    raise ModelError(
+        f"grasp suite: the simulation of hand {h.name!r} is unstable down to a step of "
+        f"{model.opt.timestep:.2g} s; lower SuiteParams.gain_scale"
+    )
+
+
+@contextmanager
+def _mujoco_warnings_caught(mj: Any) -> Iterator[None]:
+    """MuJoCo's instability warnings are handled (the step is halved), not printed."""
+    previous = mj.get_mju_user_warning()
+    mj.set_mju_user_warning(lambda msg: None)
+    try:
+        yield
+    finally:
+        mj.set_mju_user_warning(previous)
+
+
+def _simulate(
+    h: Any,
+    obj: SuiteObject,
+    mapping: str,
+    cmd: _Command,
+    plans: list[GraspPlan],
+    p: SuiteParams,
+    model: Any,
+    observer: Callable[[str, Any, Any], None] | None,
+    t0: float,
+) -> TrialResult | None:
+    """One trial at the model's time step (run_trial); None where MuJoCo finds it unstable."""
+    mj = require_mujoco()
     d = mj.MjData(model)
     dt = float(model.opt.timestep)
 
@@ -842,11 +888,9 @@ def run_trial(
         if float(np.linalg.norm(rel() - held)) > p.hold_tolerance:
             hold_time = i * dt
             break
-    if not np.all(np.isfinite(d.qpos)):
-        raise ModelError(
-            f"grasp suite: the simulation of hand {h.name!r} diverged (non-finite state); "
-            "lower SuiteParams.gain_scale or timestep"
-        )
+    bad = d.warning[mj.mjtWarning.mjWARN_BADQACC].number > 0
+    if bad or not np.all(np.isfinite(d.qpos)):
+        return None
     success = lift_height >= p.success_lift and hold_time >= p.t_hold - 1e-9
     return TrialResult(
         object=obj.name,
@@ -857,7 +901,12 @@ def run_trial(
         shape_error=cmd.shape_error,
         contact_at_descent=contact,
         wall_time=time.perf_counter() - t0,
-        extra={"s_contact": plan.s_contact, "groups": plan.groups, "balance": plan.balance},
+        extra={
+            "s_contact": plan.s_contact,
+            "groups": plan.groups,
+            "balance": plan.balance,
+            "timestep": dt,
+        },
     )
 
 
@@ -875,8 +924,9 @@ def run_grasp_suite(
     ----------
     hand_name_or_path : str, Path or ImportedHand
         A name of :func:`~handsdvi.devices.hands.hand_names`, a URDF / MJCF path, or a hand.
-    mapping : {"joint", "fingertip", "virtual-sphere", "auto"}
-        ``auto`` runs every mapping and keeps the one of highest success rate (ties: the
+    mapping : {"joint", "fingertip", "virtual-sphere", "auto", "all"}
+        ``auto`` is the synergy-space mapping; ``all`` runs every mapping and keeps the one
+        of highest success rate (ties: the
         smaller mean shape error).
     objects : sequence of str or str, optional
         Object names (default: all of :data:`DEFAULT_OBJECTS`).
@@ -889,7 +939,7 @@ def run_grasp_suite(
     dict
         ``hand``, ``mapping`` (the one kept), ``results`` (one entry per object: ``object,
         mapping, success, lift_height, hold_time, shape_error, wall_time``), ``success_rate``;
-        with ``auto`` also ``by_mapping`` (mapping -> success rate) and ``all_results``.
+        with ``all`` also ``by_mapping`` (mapping -> success rate) and ``all_results``.
 
     Raises
     ------
@@ -934,7 +984,7 @@ def run_grasp_suite(
         "results": [r.as_json() for r in runs[best]],
         "success_rate": score(best)[0],
     }
-    if mapping == "auto":
+    if mapping == "all":
         out["by_mapping"] = {m: score(m)[0] for m in names}
         out["all_results"] = [r.as_json() for m in names for r in runs[m]]
     return out

@@ -125,10 +125,13 @@ class ImportedHand:
     __slots__ = (
         "_C",
         "_actuation_range",
+        "_all_dofs",
         "_ctrl_range",
         "_d",
         "_data",
         "_dof_adr",
+        "_jac_all",
+        "_jac_palm",
         "_jacp",
         "_jacr",
         "_jp_palm",
@@ -244,6 +247,9 @@ class ImportedHand:
         self._jacr = np.zeros((3, nv))
         self._jp_palm = np.zeros((3, nv))
         self._jr_palm = np.zeros((3, nv))
+        self._jac_all = np.zeros((len(self._site_ids), 3, nv))
+        self._all_dofs = bool(np.array_equal(self._dof_adr, np.arange(nv)))
+        self._jac_palm = np.zeros((len(self._site_ids), 3, len(self._dof_adr)))
 
     def with_model(self, model: Any) -> ImportedHand:
         """Return the same description bound to another (structurally identical) model.
@@ -502,6 +508,42 @@ class ImportedHand:
             out[k, 3:] = R.T @ self._jacr[:, self._dof_adr]
         return out
 
+    def fingertips_and_jacobians(
+        self, q: ArrayLike, tips: FloatArray | None = None, jac: FloatArray | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`fingertip_positions` and :meth:`fingertip_jacobians` from one kinematic pass.
+
+        Returns
+        -------
+        tips : ndarray, shape (m, 3)
+        jac : ndarray, shape (3 m, n)
+        """
+        m = len(self._site_ids)
+        tips = np.empty((m, 3)) if tips is None else tips
+        jac = np.empty((3 * m, len(self._dof_adr))) if jac is None else jac
+        self._kinematics(q)
+        self._to_palm(tips)
+        self._jacobians_here(jac)
+        return tips, jac
+
+    def _jacobians_here(self, out: FloatArray) -> None:
+        """The fingertip Jacobians at the posture of the last :meth:`_kinematics`, into ``out``."""
+        mj = self._mj
+        d = self._data
+        mj.mj_comPos(self.model, d)
+        R = d.xmat[self._palm_id].reshape(3, 3)
+        J = self._jac_all
+        if self._palm_moves:
+            mj.mj_jacBody(self.model, d, self._jp_palm, self._jr_palm, self._palm_id)
+        for k, sid in enumerate(self._site_ids):
+            mj.mj_jacSite(self.model, d, J[k], None, int(sid))
+            if self._palm_moves:
+                v = d.site_xpos[sid] - d.xpos[self._palm_id]
+                J[k] -= self._jp_palm - np.cross(v, self._jr_palm.T).T
+        cols = J if self._all_dofs else J[:, :, self._dof_adr]
+        np.matmul(R.T, cols, out=self._jac_palm)
+        out[:] = self._jac_palm.reshape(out.shape)
+
     def fingertip_jacobians(self, q: ArrayLike, out: FloatArray | None = None) -> FloatArray:
         """Position Jacobian of the stacked fingertips in the palm frame (``mj_jacSite``).
 
@@ -521,21 +563,9 @@ class ImportedHand:
             palm's motion is accounted for: ``J_k = R^T (J_p - J_o + [p - o]x J_w)``, with
             ``o``, ``R``, ``J_o``, ``J_w`` the palm's origin, orientation and Jacobians.
         """
-        mj = self._mj
         m = len(self._site_ids)
         if out is None:
             out = np.empty((3 * m, len(self._dof_adr)))
         self._kinematics(q)
-        d = self._data
-        mj.mj_comPos(self.model, d)
-        R = d.xmat[self._palm_id].reshape(3, 3)
-        if self._palm_moves:
-            mj.mj_jacBody(self.model, d, self._jp_palm, self._jr_palm, self._palm_id)
-        for k, sid in enumerate(self._site_ids):
-            mj.mj_jacSite(self.model, d, self._jacp, self._jacr, int(sid))
-            J = self._jacp
-            if self._palm_moves:
-                v = d.site_xpos[sid] - d.xpos[self._palm_id]
-                J = J - self._jp_palm + np.cross(v, self._jr_palm.T).T
-            out[3 * k : 3 * k + 3] = R.T @ J[:, self._dof_adr]
+        self._jacobians_here(out)
         return out
