@@ -12,13 +12,20 @@ from __future__ import annotations
 
 import functools
 import itertools
+import tempfile
+import warnings
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from _timing import measure, report
+from handsdvi.devices.hands import load_hand
+from handsdvi.devices.hands.procedural import random_hand_mjcf
 from handsdvi.kinematics.chain import SerialChain, rot_x, rot_z, transform
 from handsdvi.mapping import (
     HUMAN_OPEN,
+    ActuatedHand,
     ChainHand,
     HandMapping,
     HandPair,
@@ -56,12 +63,30 @@ def allegro_like() -> ChainHand:
     return ChainHand(fingers, ("thumb", "index", "middle", "ring"), lo, hi, "allegro-like")
 
 
+def imported_16dof() -> ActuatedHand:
+    """A 16-DoF hand imported from MJCF (4 fingers x 4 hinges, the procedural generator)."""
+    text = random_hand_mjcf(7, n_fingers=4, n_links=4)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "hand16.xml"
+        path.write_text(text)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return ActuatedHand(load_hand(path))
+
+
 def main() -> list[str]:
-    pair = HandPair(allegro_like())
+    rows = []
+    for label, robot in (("16-DoF chain hand", allegro_like()), ("imported 16-DoF MJCF", None)):
+        rows += _rows(label, robot if robot is not None else imported_16dof())
+    return rows
+
+
+def _rows(label: str, robot: Any) -> list[str]:
+    pair = HandPair(robot)
     closure = np.linspace(0, 1, 50)
     stream = itertools.cycle([HUMAN_OPEN + c * (Q_POWER - HUMAN_OPEN) for c in closure])
     rows = []
-    out = np.empty(16)
+    out = np.empty(robot.lower.size)
 
     def frame(m: HandMapping, reset: bool = False) -> None:
         if reset:
@@ -88,9 +113,5 @@ def main() -> list[str]:
             naive = functools.partial(frame, make_mapping(name, pair), True)
         a = measure(f"{name} mapping, one frame", ours, calls=2000)
         b = measure("plain version", naive, calls=500)
-        rows.append(report(f"{name} mapping, one frame, 16-DoF hand", a, b))
+        rows.append(report(f"{name} mapping, one frame, {label}", a, b))
     return rows
-
-
-if __name__ == "__main__":
-    main()

@@ -11,6 +11,7 @@ from handsdvi.devices.hands import hand_names, open_hand, shared_hand_path
 from handsdvi.errors import DataError, ModelError
 from handsdvi.sim.grasp_suite import (
     DEFAULT_OBJECTS,
+    SuiteParams,
     _Command,
     _HandCloud,
     build_scene,
@@ -76,6 +77,15 @@ def test_all_reports_every_mapping() -> None:
     assert len(res["all_results"]) == 4
 
 
+def test_bad_params() -> None:
+    with pytest.raises(DataError, match="plan_trials"):
+        SuiteParams(plan_trials=0)
+    with pytest.raises(DataError, match="preshape < 1 < squeeze"):
+        SuiteParams(squeeze=0.9)
+    with pytest.raises(DataError, match="gain_scale"):
+        SuiteParams(gain_scale=float("nan"))
+
+
 def test_bad_input() -> None:
     with pytest.raises(DataError, match="unknown .*'teapot'.*expected"):
         resolve_objects("sphere-4,teapot")
@@ -83,6 +93,27 @@ def test_bad_input() -> None:
         run_grasp_suite("three-finger", "nearest")
     with pytest.raises(ModelError, match="expected a name from|does not exist|not found"):
         run_grasp_suite("/no/such/hand.urdf", "joint", objects="box-4")
+
+
+@pytest.mark.parametrize(
+    ("name", "mapping"),
+    [
+        ("allegro-right", "joint"),
+        ("leap-right", "virtual-sphere"),
+        ("schunk-svh-right", "joint"),
+        ("barrett", "virtual-sphere"),
+    ],
+)
+def test_every_shared_hand_grasps_the_default_set(name: str, mapping: str) -> None:
+    """Issue 6 must-show: success >= 0.8 on the default objects with at least one mapping."""
+    if shared_hand_path(name) is None:
+        pytest.skip("../shared absent")
+    res = run_grasp_suite(name, mapping)
+    _check(res, len(DEFAULT_OBJECTS))
+    assert res["success_rate"] >= 0.8, res["results"]
+    for r in res["results"]:
+        if r["success"]:
+            assert 0.08 <= r["lift_height"] <= 0.13 and r["hold_time"] == 3.0
 
 
 @pytest.mark.slow
@@ -94,4 +125,5 @@ def test_full_suite_every_mapping(name: str) -> None:
         pytest.skip("../shared absent")
     res = run_grasp_suite(name, "all")
     _check(res, len(DEFAULT_OBJECTS))
-    print(name, res["by_mapping"])  # the achieved rates (the 0.8 target: see the report)
+    assert set(res["by_mapping"]) == {"joint", "fingertip", "virtual-sphere", "auto"}
+    assert res["success_rate"] == max(res["by_mapping"].values())

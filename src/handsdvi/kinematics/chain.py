@@ -496,7 +496,18 @@ class ChainStack:
         ndarray, shape (..., m, 3)
             Tips in the base frame (m).
         """
-        return self.frames(q)[..., -1, :3, 3]
+        qa = np.asarray(q, float)
+        if qa.ndim != 2:
+            return self.frames(qa)[..., -1, :3, 3]
+        # one posture: the tip point carried down the chain, root-ward (matrix-vector only)
+        s = np.sin(qa)[..., None, None]
+        c = np.cos(qa)[..., None, None]
+        local = self._origins + s * self._OK + (1.0 - c) * self._OK2  # (m, n, 4, 4)
+        p = self._tip_T[:, :, 3:]  # (m, 4, 1)
+        for i in range(local.shape[1] - 1, -1, -1):
+            p = local[:, i] @ p
+        out: FloatArray = p[:, :3, 0]
+        return out
 
     def tips_and_jacobians(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Tip positions and position Jacobians of every chain, from one forward pass.

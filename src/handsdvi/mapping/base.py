@@ -125,6 +125,9 @@ class HandPair:
         self.s, self.R, self.c_h, self.c_r = _similarity(
             Xh, Xr, self._length_ratio(fingers), rotate=len(self.ids) >= 3
         )
+        # x_r = s R (x_h - c_h) + c_r = x_h (s R^T) + (c_r - s R c_h), as one affine map
+        self._sRt = self.s * self.R.T
+        self._shift = self.c_r - self.c_h @ self._sRt
 
     def _length_ratio(self, fingers: list[int]) -> float | None:
         """Median robot / human finger length over the non-thumb fingers (None: unknown)."""
@@ -145,7 +148,7 @@ class HandPair:
 
     def to_robot(self, X_h: FloatArray) -> FloatArray:
         """Human fingertip points (..., 3) carried into the robot's palm frame and scale."""
-        return np.asarray(self.s * (X_h - self.c_h) @ self.R.T + self.c_r)
+        return np.asarray(X_h @ self._sRt + self._shift)
 
 
 def robot_curl_posture(robot: RobotHand, q_open: FloatArray, fraction: float = 0.4) -> FloatArray:

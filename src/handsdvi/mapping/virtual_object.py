@@ -33,18 +33,29 @@ FloatArray = NDArray[np.float64]
 
 def sphere_matrix(P: FloatArray) -> tuple[FloatArray, float, FloatArray]:
     """Centre, radius and ``A`` (3m, 7) of the virtual sphere through fingertips ``P`` (m, 3)."""
-    o = P.mean(axis=0)
-    d = P - o
-    r = max(float(np.mean(np.linalg.norm(d, axis=1))), 1e-6)
-    m = P.shape[0]
+    A = _sphere_buffer(P.shape[0])
+    o, r = _sphere_into(P, A)
+    return o, r, A.reshape(3 * P.shape[0], 7)
+
+
+def _sphere_buffer(m: int) -> FloatArray:
+    """An ``A`` buffer (m, 3, 7) with its constant translation block set."""
     A = np.zeros((m, 3, 7))
     A[:, 0, 0] = A[:, 1, 1] = A[:, 2, 2] = 1.0
+    return A
+
+
+def _sphere_into(P: FloatArray, A: FloatArray) -> tuple[FloatArray, float]:
+    """Fill the posture-dependent columns of ``A`` (m, 3, 7); return the centre and radius."""
+    o = P.mean(axis=0)
+    d = P - o
+    r = max(float(np.mean(np.sqrt(np.einsum("ij,ij->i", d, d)))), 1e-6)
     x, y, z = d[:, 0], d[:, 1], d[:, 2]
     A[:, 0, 4], A[:, 0, 5] = z, -y  # -[d]x
     A[:, 1, 3], A[:, 1, 5] = -z, x
     A[:, 2, 3], A[:, 2, 4] = y, -x
-    A[:, :, 6] = d / r
-    return o, r, A.reshape(3 * m, 7)
+    np.divide(d, r, out=A[:, :, 6])
+    return o, r
 
 
 class VirtualSphereMapping(HandMapping):
@@ -66,8 +77,9 @@ class VirtualSphereMapping(HandMapping):
         self._lam2 = float(damping) ** 2
         self.max_step = float(max_step)
         m = len(pair.robot.human_fingers)
-        self._eye = np.eye(3 * m)
-        self._eye7 = np.eye(7)
+        self._Ah = _sphere_buffer(m)
+        self._Ar = _sphere_buffer(m)
+        self._w = np.empty(7)
         self.reset()
 
     def reset(self) -> None:
@@ -79,17 +91,26 @@ class VirtualSphereMapping(HandMapping):
     def _substep(self, q_h: FloatArray, P_h: FloatArray) -> None:
         pair, robot = self.pair, self.robot
         dX_h = (P_h - self._Ph).reshape(-1)
-        _, r_h, A_h = sphere_matrix(self._Ph)
+        _, r_h = _sphere_into(self._Ph, self._Ah)
+        A_h = self._Ah.reshape(-1, 7)
         # w = A_h^+ dX_h (damped normal equations: also for two fingers, where A_h is wide)
-        w = np.linalg.solve(A_h.T @ A_h + 1e-10 * self._eye7, A_h.T @ dX_h)
+        N = A_h.T @ A_h
+        N.reshape(-1)[::8] += 1e-10
+        w = np.linalg.solve(N, A_h.T @ dX_h)
         P_r, J_r = tips_and_jacobian(robot, self._q)
-        _, r_r, A_r = sphere_matrix(P_r)
+        _, r_r = _sphere_into(P_r, self._Ar)
         k = r_r / r_h
-        w_r = np.concatenate([k * (pair.R @ w[:3]), pair.R @ w[3:6], [k * w[6]]])
-        dx_r = A_r @ w_r
-        dq = J_r.T @ np.linalg.solve(J_r @ J_r.T + self._lam2 * self._eye, dx_r)
-        self._q = np.clip(self._q + dq, robot.lower, robot.upper)
-        self._qh = q_h.copy()
+        w_r = self._w
+        w_r[:3] = pair.R @ w[:3]
+        w_r[:3] *= k
+        w_r[3:6] = pair.R @ w[3:6]
+        w_r[6] = k * w[6]
+        dx_r = self._Ar.reshape(-1, 7) @ w_r
+        M = J_r @ J_r.T
+        M.reshape(-1)[:: M.shape[0] + 1] += self._lam2
+        self._q += J_r.T @ np.linalg.solve(M, dx_r)
+        np.clip(self._q, robot.lower, robot.upper, out=self._q)
+        self._qh[:] = q_h
         self._Ph = P_h
 
     def map(self, q_h: FloatArray, out: FloatArray | None = None) -> FloatArray:

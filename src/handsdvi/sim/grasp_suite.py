@@ -76,7 +76,7 @@ import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -112,6 +112,8 @@ _HAND_PREFIX = "hand/"
 _MAX_RISE = 0.2  # m: the highest start above the grasp
 _HALVINGS = 3  # an unstable trial is rerun with half the step, this many times
 _PATH_CHECKS = 6  # poses checked along the descent of a candidate
+_REFINE_CANDIDATES = 20  # planner candidates re-ranked with MuJoCo's geometry
+_REFINE_STRIDE = 5  # closure samples (of 101) between two geometry checks
 _OPEN_CLEARANCE = 0.005  # m: the open hand's least clearance from a planned object
 
 
@@ -188,6 +190,11 @@ class SuiteParams:
         Start gap between the hand's lowest point and the object's top (m).
     present_height : float
         Height at which the object is presented (m).
+    preshape, squeeze : float
+        The human command's first and last closure (module docstring).
+    plan_trials : int
+        How many of the best-ranked placements the planner tries in a short simulated grasp
+        before the trial (1: the best-ranked, untried).
     arm_timeconst : float
         Time constant of the weld that carries the mount to its target (s; at least two
         steps).
@@ -212,6 +219,9 @@ class SuiteParams:
     descent_speed: float = 0.10
     clearance: float = 0.03
     present_height: float = 0.3
+    preshape: float = -0.5
+    squeeze: float = 1.4
+    plan_trials: int = 3
     arm_timeconst: float = 0.004
     contact_timeconst: float = 0.004
     success_lift: float = 0.08
@@ -234,6 +244,13 @@ class SuiteParams:
             check_float(key, getattr(self, key), positive=True)
         for key in ("t_settle", "t_squeeze", "t_hold", "clearance", "success_lift"):
             check_float(key, getattr(self, key), nonnegative=True)
+        if not (isinstance(self.plan_trials, int) and self.plan_trials >= 1):
+            raise DataError(f"plan_trials: expected an integer >= 1, got {self.plan_trials!r}")
+        if not check_float("preshape", self.preshape) < 1.0 < check_float("squeeze", self.squeeze):
+            raise DataError(
+                f"preshape, squeeze: expected preshape < 1 < squeeze, got {self.preshape}, "
+                f"{self.squeeze}"
+            )
 
 
 @dataclass
@@ -601,7 +618,7 @@ def build_scene(
     arm_data[10] = 1.0
     arm.data = arm_data
     arm.solref = [max(p.arm_timeconst, 2.0 * spec.option.timestep), 1.0]
-    arm.solimp = [0.9, 0.95, 0.001, 0.5, 2.0]
+    arm.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
     try:
         child = mj.MjSpec.from_string(hand.mjcf)
     except ValueError as e:
@@ -630,7 +647,7 @@ def build_scene(
     data[10] = 1.0  # relpose zero: the reference pose; torque scale 1
     weld.data = data
     weld.solref = [2.0 * spec.option.timestep, 1.0]  # as stiff as the step allows
-    weld.solimp = [0.9, 0.95, 0.001, 0.5, 2.0]
+    weld.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
     kind = {
         "sphere": mj.mjtGeom.mjGEOM_SPHERE,
         "cylinder": mj.mjtGeom.mjGEOM_CYLINDER,
@@ -702,7 +719,7 @@ def run_trial(
     _check_mapping(mapping)
     if mapping == "all":
         raise DataError("run_trial: pass one mapping; 'all' is run_grasp_suite's")
-    cmd = _command or _Command(h, mapping, obj.precision)
+    cmd = _command or _Command(h, mapping, obj.precision, preshape=p.preshape, squeeze=p.squeeze)
     try:
         plans = plan_grasp(h, cmd, obj)
     except _NoPlacementError as e:  # the mapped motion cannot close on this object: a failure
@@ -716,18 +733,160 @@ def run_trial(
             wall_time=time.perf_counter() - t0,
             extra={"reason": str(e)},
         )
-    mj = require_mujoco()
     model = build_scene(h, obj, p, plans[0].R)
+    p_obj = np.array([0.0, 0.0, p.present_height])
+    ranked = _rank_plans(model, h, cmd, plans, p, p_obj)
+    best = ranked[0]
+    if p.plan_trials > 1 and len(ranked) > 1:
+        # the planner's own check: each of the best few grasped in a short simulated trial
+        # (close, squeeze, release, lift 3 cm, hold 0.5 s); the trial proper runs the best
+        probe = replace(p, lift=0.03, t_hold=0.5, success_lift=0.02, t_settle=0.1)
+        scored = []
+        for k, cand in enumerate(ranked[: p.plan_trials]):
+            r = _stable_run(h, obj, mapping, cmd, cand, probe, model, None, t0)
+            scored.append(((r.success, r.hold_time, r.lift_height, -k), cand))
+        best = max(scored, key=lambda sc: sc[0])[1]
+    return _stable_run(h, obj, mapping, cmd, best, p, model, observer, t0)
+
+
+def _stable_run(
+    h: Any,
+    obj: SuiteObject,
+    mapping: str,
+    cmd: _Command,
+    plan: GraspPlan,
+    p: SuiteParams,
+    model: Any,
+    observer: Callable[[str, Any, Any], None] | None,
+    t0: float,
+) -> TrialResult:
+    """One trial, rerun at half the step while MuJoCo finds it unstable."""
+    mj = require_mujoco()
     for k in range(_HALVINGS + 1):
-        model.opt.timestep = float(model.opt.timestep) / (2.0 if k else 1.0)
+        if k:
+            model.opt.timestep = float(model.opt.timestep) / 2.0
         with _mujoco_warnings_caught(mj):
-            out = _simulate(h, obj, mapping, cmd, plans, p, model, observer, t0)
+            out = _simulate(h, obj, mapping, cmd, plan, p, model, observer, t0)
         if out is not None:
             return out
     raise ModelError(
         f"grasp suite: the simulation of hand {h.name!r} is unstable down to a step of "
         f"{model.opt.timestep:.2g} s; lower SuiteParams.gain_scale"
     )
+
+
+def _rank_plans(
+    model: Any,
+    h: Any,
+    cmd: _Command,
+    plans: list[GraspPlan],
+    p: SuiteParams,
+    p_obj: FloatArray,
+) -> list[GraspPlan]:
+    """Re-rank the planner's candidates with MuJoCo's exact geometry (module docstring).
+
+    For each candidate: the open hand must clear the object at the grasp pose and on the way
+    down (``mj_geomDistance`` > 0); then, along the closing motion, each hand geom's first
+    touch gives its group and its push on the object (towards the object's centre from the
+    touching point). Score as the planner's; the clear candidates best first, or the
+    planner's first alone when none is clear.
+    """
+    mj = require_mujoco()
+    d = mj.MjData(model)
+    mount_q = int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, "mount_free")])
+    obj_geom = int(mj.mj_name2id(model, mj.mjtObj.mjOBJ_GEOM, "object"))
+    qadr = np.array(
+        [
+            model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, _HAND_PREFIX + j)]
+            for j in h.joint_names
+        ],
+        dtype=np.intp,
+    )
+    geoms, labels = _hand_geom_labels(model, h)
+    thumb = [i for i, f in enumerate(h.human_fingers) if f == "thumb"]
+    samples = list(range(0, len(cmd.c), _REFINE_STRIDE))
+    if samples[-1] != len(cmd.c) - 1:
+        samples.append(len(cmd.c) - 1)
+    joints = [h.joints_from_actuators(cmd.A[i]) for i in samples]
+    quat = np.zeros(4)
+    fromto = np.zeros(6)
+    ranked: list[tuple[tuple[float, int, float, float], GraspPlan]] = []
+
+    def place(R: FloatArray, pos: FloatArray) -> None:
+        mj.mju_mat2Quat(quat, np.ascontiguousarray(R).ravel())
+        d.qpos[mount_q : mount_q + 3] = pos
+        d.qpos[mount_q + 3 : mount_q + 7] = quat
+
+    for cand in plans[:_REFINE_CANDIDATES]:
+        goal = p_obj - cand.R @ cand.center
+        d.qpos[qadr] = joints[0]
+        clear = True
+        for k in range(_PATH_CHECKS + 1):
+            place(cand.R, goal + np.array([0.0, 0.0, p.clearance * k / _PATH_CHECKS]))
+            mj.mj_kinematics(model, d)
+            margin = _OPEN_CLEARANCE if k == 0 else 0.0
+            if any(mj.mj_geomDistance(model, d, obj_geom, g, 0.05, None) <= margin for g in geoms):
+                clear = False
+                break
+        if not clear:
+            continue
+        place(cand.R, goal)
+        first: dict[int, tuple[float, FloatArray]] = {}
+        for i, q in zip(samples, joints, strict=True):
+            d.qpos[qadr] = q
+            mj.mj_kinematics(model, d)
+            for g in geoms:
+                if g in first:
+                    continue
+                if mj.mj_geomDistance(model, d, obj_geom, g, 0.05, fromto) <= 0.0:
+                    u = p_obj - fromto[3:]
+                    first[g] = (float(cmd.c[i]), u / max(float(np.linalg.norm(u)), 1e-9))
+        normals, s_last, has_thumb = [], 0.0, False
+        for lab in np.unique(labels):
+            hits = [
+                first[g] for g, gl in zip(geoms, labels, strict=True) if gl == lab and g in first
+            ]
+            if not hits:
+                continue
+            m_u = np.mean([u for _, u in hits], axis=0)
+            normals.append(m_u / max(float(np.linalg.norm(m_u)), 1e-9))
+            s_last = max(s_last, min(sc for sc, _ in hits))
+            has_thumb |= bool(thumb) and lab == thumb[0]
+        if len(normals) < 2:
+            continue
+        balance = float(np.linalg.norm(np.mean(normals, axis=0)))
+        score = len(normals) + float(has_thumb) - 4.0 * balance - 2.0 * max(0.0, s_last - 0.8)
+        key = (score, len(normals), -balance, -s_last)
+        ranked.append((key, GraspPlan(cand.R, cand.center, s_last, len(normals), balance)))
+    ranked.sort(key=lambda kp: kp[0], reverse=True)
+    return [kp[1] for kp in ranked] or [plans[0]]
+
+
+def _hand_geom_labels(model: Any, h: Any) -> tuple[list[int], list[int]]:
+    """The scene's colliding hand geoms and their finger labels (-1: the palm)."""
+    parent = model.body_parentid
+    palm = model.body(_HAND_PREFIX + h.palm_body).id
+    tips = [model.body(_HAND_PREFIX + b).id for b in h.fingertip_bodies]
+
+    def finger_of(body: int) -> int:
+        for f, tb in enumerate(tips):
+            b = tb
+            while b > 0 and b != palm:
+                if b == body:
+                    return f
+                b = int(parent[b])
+        return -1
+
+    geoms, labels = [], []
+    for g in range(model.ngeom):
+        body = int(model.geom_bodyid[g])
+        if not model.body(body).name.startswith(_HAND_PREFIX):
+            continue
+        if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
+            continue
+        geoms.append(g)
+        labels.append(finger_of(body))
+    return geoms, labels
 
 
 @contextmanager
@@ -746,7 +905,7 @@ def _simulate(
     obj: SuiteObject,
     mapping: str,
     cmd: _Command,
-    plans: list[GraspPlan],
+    plan: GraspPlan,
     p: SuiteParams,
     model: Any,
     observer: Callable[[str, Any, Any], None] | None,
@@ -802,26 +961,11 @@ def _simulate(
             d.qpos[mount_q + 3 : mount_q + 7] = d.mocap_quat[0]
             d.qvel[:] = 0.0
 
-    # the first candidate whose open hand clears the object (MuJoCo's own collision test),
-    # then the start: above it, raised further until it clears the object on the way down
+    # the candidate MuJoCo's own geometry ranks best, then the start: above it, raised further
+    # until the open hand clears the object on the way down
     d.qpos[qadr] = h.joints_from_actuators(cmd.A[0])
     command(0.0)
     quat = np.zeros(4)
-    plan = plans[0]
-    for cand in plans:
-        mj.mju_mat2Quat(quat, np.ascontiguousarray(cand.R).ravel())
-        d.mocap_quat[0] = quat
-        goal = p_obj - cand.R @ cand.center
-        clear = True
-        for k in range(_PATH_CHECKS + 1):  # the grasp pose and the way down to it
-            mount_at(p.clearance * k / _PATH_CHECKS, teleport=True)
-            mj.mj_forward(model, d)
-            if touching():
-                clear = False
-                break
-        if clear:
-            plan = cand
-            break
     R = plan.R
     mj.mju_mat2Quat(quat, np.ascontiguousarray(R).ravel())
     d.mocap_quat[0] = quat
@@ -958,7 +1102,9 @@ def run_grasp_suite(
         rs = []
         for o in objs:
             if o.precision not in cache:
-                cache[o.precision] = _Command(h, mname, o.precision)
+                cache[o.precision] = _Command(
+                    h, mname, o.precision, preshape=p.preshape, squeeze=p.squeeze
+                )
             r = run_trial(h, o, mname, p, _command=cache[o.precision])
             rs.append(r)
             if progress:

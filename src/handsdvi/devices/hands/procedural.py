@@ -35,7 +35,7 @@ def _quat_from_z(z: np.ndarray) -> np.ndarray:
     return np.array([math.cos(angle / 2), *(math.sin(angle / 2) * axis)])
 
 
-def random_hand_mjcf(seed: int, n_fingers: int | None = None) -> str:
+def random_hand_mjcf(seed: int, n_fingers: int | None = None, n_links: int | None = None) -> str:
     """The MJCF text of a random hand (module docstring).
 
     Parameters
@@ -44,6 +44,8 @@ def random_hand_mjcf(seed: int, n_fingers: int | None = None) -> str:
         Seed of the generator (the same seed gives the same hand).
     n_fingers : int, optional
         2 to 5; default random.
+    n_links : int, optional
+        Hinges per finger, 1 to 6; default random (2 to 4) per finger.
 
     Returns
     -------
@@ -53,6 +55,8 @@ def random_hand_mjcf(seed: int, n_fingers: int | None = None) -> str:
     m = int(rng.integers(2, 6)) if n_fingers is None else int(n_fingers)
     if not 2 <= m <= 5:
         raise ValueError(f"n_fingers: expected 2 to 5, got {m}")
+    if n_links is not None and not 1 <= n_links <= 6:
+        raise ValueError(f"n_links: expected 1 to 6, got {n_links}")
     half = np.array([0.04, 0.012 * m + 0.01, 0.01])  # palm half-sizes: fingers along +z
     x = [
         f'<mujoco model="random_hand_{seed}">',
@@ -73,9 +77,9 @@ def random_hand_mjcf(seed: int, n_fingers: int | None = None) -> str:
             direction = np.array([0.0, 0.0, 1.0])
         q = _quat_from_z(direction)
         x.append(f'<body name="link_{f}_0" pos="{_v(pos)}" quat="{_v(q)}">')
-        n_links = int(rng.integers(2, 5))
+        links = int(rng.integers(2, 5)) if n_links is None else int(n_links)
         depth = 0
-        for k in range(n_links):
+        for k in range(links):
             tilt = rng.uniform(-0.44, 0.44)  # up to 25 degrees off the pure flexion axis
             axis = np.array([0.0, math.cos(tilt), math.sin(tilt)])
             if f == 0:
@@ -91,7 +95,7 @@ def random_hand_mjcf(seed: int, n_fingers: int | None = None) -> str:
                 f'<geom type="capsule" fromto="0 0 0 0 0 {length:.4g}" size="{radius:.4g}" '
                 'mass="0.03"/>'
             )
-            if k < n_links - 1:
+            if k < links - 1:
                 x.append(f'<body name="link_{f}_{k + 1}" pos="0 0 {length:.4g}">')
                 depth += 1
         x.append("</body>" * (depth + 1))
