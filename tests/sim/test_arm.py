@@ -5,6 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from handsdvi.devices.hands import shared_hand_path
+
 pytest.importorskip("mujoco")
 
 import mujoco
@@ -199,6 +201,30 @@ def test_demo_places_objects_seed0() -> None:
     assert {o.outcome for o in res.outcomes} <= {"placed", "dropped", "missed"}
     assert res.n_held > 0  # the tracker's drop-outs were held by the guard
     assert res.wall_time < 60.0
+
+
+def test_an_imported_hand_rides_the_arm() -> None:
+    """Issue 6, item 5: a hand from the importer, mapped and planned, no hand-specific code."""
+    from handsdvi.devices.hands import open_hand
+    from handsdvi.sim.arm_hands import imported_arm_hand
+
+    h = imported_arm_hand(open_hand("three-finger"), "joint")
+    assert h.actuators == tuple("imported_" + a for a in open_hand("three-finger").actuator_names)
+    assert 0.01 <= h.max_width <= 0.2 and np.all(np.isfinite(h.tcp))
+    res = run_arm_demo(h, n_objects=5, seed=0)
+    assert res.attempted >= 2  # the objects narrower than its 5 cm opening
+    assert res.attempted + sum(o.outcome == "skipped" for o in res.outcomes) == 5
+    assert {o.outcome for o in res.outcomes} <= {"placed", "dropped", "missed", "skipped"}
+
+
+@pytest.mark.skipif(shared_hand_path("barrett") is None, reason="../shared absent")
+def test_the_barrett_hand_on_the_arm_places_objects() -> None:
+    from handsdvi.devices.hands import open_hand
+    from handsdvi.sim.arm_hands import imported_arm_hand
+
+    res = run_arm_demo(imported_arm_hand(open_hand("barrett"), "joint"), n_objects=5, seed=0)
+    assert res.attempted == 5
+    assert res.placed >= 4  # measured 5/5
 
 
 @pytest.mark.slow

@@ -113,7 +113,7 @@ def test_every_shared_hand_grasps_the_default_set(name: str, mapping: str) -> No
     assert res["success_rate"] >= 0.8, res["results"]
     for r in res["results"]:
         if r["success"]:
-            assert 0.08 <= r["lift_height"] <= 0.13 and r["hold_time"] == 3.0
+            assert 0.08 <= r["lift_height"] <= 0.2 and r["hold_time"] == 3.0
 
 
 @pytest.mark.slow

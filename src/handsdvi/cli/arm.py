@@ -18,7 +18,17 @@ app = typer.Typer(
 
 @app.command("demo")
 def demo(
-    hand: Annotated[str, typer.Option(help="Hand at the flange: parallel-jaw.")] = "parallel-jaw",
+    hand: Annotated[
+        str,
+        typer.Option(
+            help="Hand at the flange: parallel-jaw (the arm's own gripper), or any hand of "
+            "`handsdvi hands list` or a URDF / MJCF path (imported, mapped, planned)."
+        ),
+    ] = "parallel-jaw",
+    mapping: Annotated[
+        str,
+        typer.Option(help="Mapping of the operator's closing onto an imported hand."),
+    ] = "joint",
     objects: Annotated[int, typer.Option(help="Number of objects to place (1-12).")] = 5,
     seed: Annotated[int, typer.Option(help="Seed of object placement and tracker noise.")] = 0,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
@@ -28,9 +38,19 @@ def demo(
 ) -> None:
     """Reach, grasp, transport and release objects into a 21 x 18 x 15 cm box."""
     from handsdvi.sim.arm_demo import plot_arm_demo, run_arm_demo
-    from handsdvi.sim.arm_model import arm_hand
+    from handsdvi.sim.arm_model import ARM_HANDS, arm_hand
 
-    h = arm_hand(hand)  # DataError listing the available hands
+    if hand in ARM_HANDS:
+        h = arm_hand(hand)
+    else:  # an imported hand: its ModelError names the hands and paths it accepts
+        from handsdvi.devices.hands import open_hand
+        from handsdvi.sim.arm_hands import imported_arm_hand
+        from handsdvi.sim.grasp_suite import _check_mapping
+
+        if mapping == "all":
+            raise DataError("--mapping: pick one mapping for the arm (all is the suite's)")
+        _check_mapping(mapping)
+        h = imported_arm_hand(open_hand(hand), mapping)
     if not 1 <= objects <= 12:
         raise DataError(f"--objects: expected 1 to 12, got {objects}")
     if plot is not None and not plot.parent.is_dir():

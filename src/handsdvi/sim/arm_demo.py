@@ -668,11 +668,11 @@ def run_arm_demo(
                 outcome=label,
             )
         )
-    target = np.array(rec_target)
-    ach = np.array(rec_ach)
-    plan = np.array(rec_plan)
-    err = np.linalg.norm(ach - target, axis=1)
-    serr = np.linalg.norm(target - plan, axis=1)
+    target = np.array(rec_target).reshape(-1, 3)  # (0, 3) when every object was skipped
+    ach = np.array(rec_ach).reshape(-1, 3)
+    plan = np.array(rec_plan).reshape(-1, 3)
+    err = np.linalg.norm(ach - target, axis=1) if len(ach) else np.zeros(1)
+    serr = np.linalg.norm(target - plan, axis=1) if len(ach) else np.zeros(1)
     return ArmDemoResult(
         hand=h.name,
         seed=int(seed),

@@ -100,6 +100,7 @@ __all__ = [
     "resolve_objects",
     "run_grasp_suite",
     "run_trial",
+    "stiffen_servos",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -563,6 +564,21 @@ def plan_grasp(hand: Any, cmd: _Command, obj: SuiteObject, max_plans: int = 40) 
 
 
 # ---------------------------------------------------------------------- scene
+def stiffen_servos(spec: Any, gain_scale: float, prefix: str = "") -> None:
+    """Multiply the bandwidth of the position servos named ``prefix...`` by ``gain_scale``.
+
+    ``kp`` by ``gain_scale**2`` and ``kv`` by ``gain_scale`` (still critically damped).
+    """
+    s = float(gain_scale)
+    for act in spec.actuators:
+        if act.name.startswith(prefix):
+            g, b = np.array(act.gainprm), np.array(act.biasprm)
+            g[0] *= s * s
+            b[1] *= s * s
+            b[2] *= s
+            act.gainprm, act.biasprm = g, b
+
+
 def build_scene(
     hand: Any, obj: SuiteObject, params: SuiteParams | None = None, R: FloatArray | None = None
 ) -> Any:
@@ -630,14 +646,7 @@ def build_scene(
     except ValueError as e:
         raise ModelError(f"grasp suite: MuJoCo refused hand {hand.name!r}: {e}") from e
     if hand.servo:
-        s = p.gain_scale
-        for act in spec.actuators:
-            if act.name.startswith(_HAND_PREFIX):
-                g, b = np.array(act.gainprm), np.array(act.biasprm)
-                g[0] *= s * s
-                b[1] *= s * s
-                b[2] *= s
-                act.gainprm, act.biasprm = g, b
+        stiffen_servos(spec, p.gain_scale, _HAND_PREFIX)
     body = world.add_body(name="object", pos=[0.0, 0.0, p.present_height])
     body.add_freejoint(name="object_free")
     weld = spec.add_equality()
