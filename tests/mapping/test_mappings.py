@@ -105,6 +105,26 @@ def test_virtual_sphere_follows_the_grasp_shape() -> None:
     assert sphere_matrix(P1)[1] / sphere_matrix(P0)[1] == pytest.approx(human, rel=0.1)
 
 
+@pytest.mark.parametrize("m", [2, 3, 5])
+def test_closed_form_sphere_motion_is_the_pseudo_inverse(m: int) -> None:
+    """The mapping's closed-form ``w`` equals ``A^+ dX`` of the explicit sphere matrix."""
+    from handsdvi.mapping.virtual_object import _sphere_motion
+
+    rng = np.random.default_rng(m)
+    P0 = rng.normal(0.0, 0.05, (m, 3))
+    dX = rng.normal(0.0, 0.002, (m, 3))
+    o, r, A = sphere_matrix(P0)
+    w_ref = np.linalg.lstsq(A, dX.reshape(-1), rcond=None)[0]
+    o2, r2, do, dth, dr = _sphere_motion(P0.tolist(), (P0 + dX).tolist())
+    np.testing.assert_allclose(o2, o, atol=1e-15)
+    assert r2 == pytest.approx(r, rel=1e-12)
+    w = np.array([*do, *dth, dr])
+    # the least-norm solution where the spin about a two-finger line is free
+    np.testing.assert_allclose(A @ w, A @ w_ref, atol=1e-12)
+    if m > 2:
+        np.testing.assert_allclose(w, w_ref, rtol=1e-6, atol=1e-9)
+
+
 def test_sphere_matrix_moves() -> None:
     P = np.array([[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [-0.1, 0.0, 0.0], [0.0, -0.1, 0.0]])
     o, r, A = sphere_matrix(P)

@@ -35,6 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from handsdvi.errors import DataError, ModelError
 from handsdvi.kinematics.chain import ChainStack
+from handsdvi.kinematics.mj_chains import MjChains
 from handsdvi.kinematics.paradigmatic import FINGER_NAMES, ParadigmaticHand
 from handsdvi.mapping.robot import RobotHand
 
@@ -98,7 +99,14 @@ class HandPair:
         if self.human.variant != "20dof":
             raise DataError("human: the mappings work on the 20-DoF paradigmatic hand")
         self.ids = [FINGER_NAMES.index(f) for f in robot.human_fingers]
-        self._stack = ChainStack([self.human.chains[f] for f in robot.human_fingers])
+        chains = [self.human.chains[f] for f in robot.human_fingers]
+        self._stack = ChainStack(chains)
+        self._take = np.array([4 * i + j for i in self.ids for j in range(4)], dtype=np.intp)
+        self._q_sel = np.empty(self._take.size)
+        try:  # MuJoCo evaluates the chains at C speed; numpy otherwise
+            self._fast: MjChains | None = MjChains(chains)
+        except ImportError:  # pragma: no cover - mujoco is a dependency
+            self._fast = None
         lo, hi = robot.lower, robot.upper
         q0 = np.zeros(lo.size) if q_robot_open is None else np.asarray(q_robot_open, float)
         self.q_robot_open = np.clip(q0, lo, hi)
@@ -144,7 +152,10 @@ class HandPair:
 
     def human_tips(self, q_h: FloatArray) -> FloatArray:
         """The human fingertips (m, 3) that the robot's fingers stand for."""
-        return self._stack.tip_positions(q_h.reshape(5, 4)[self.ids])
+        if self._fast is None:
+            return self._stack.tip_positions(q_h.reshape(5, 4)[self.ids])
+        np.take(q_h, self._take, out=self._q_sel)
+        return self._fast.tips(self._q_sel)
 
     def to_robot(self, X_h: FloatArray) -> FloatArray:
         """Human fingertip points (..., 3) carried into the robot's palm frame and scale."""

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from handsdvi._checks import check_float
 from handsdvi.mapping.base import HandMapping, HandPair
-from handsdvi.mapping.robot import RobotHand
+from handsdvi.mapping.robot import RobotHand, spd_solve
 
 __all__ = ["FingertipMapping", "tips_and_jacobian"]
 
@@ -80,7 +80,7 @@ class FingertipMapping(HandMapping):
             np.subtract(x_t, p.reshape(-1), out=e)
             np.dot(J, J.T, out=A)
             diag += self._lam2
-            q += J.T @ np.linalg.solve(A, e)
+            q += J.T @ spd_solve(A, e)
             np.clip(q, robot.lower, robot.upper, out=q)
         self.residual = math.sqrt(float(np.max(np.sum(e.reshape(-1, 3) ** 2, axis=1))))
         if out is None:

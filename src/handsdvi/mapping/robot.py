@@ -15,14 +15,29 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dposv as _dposv
 
 from handsdvi.errors import ModelError
 from handsdvi.kinematics.chain import ChainStack, SerialChain
+from handsdvi.kinematics.mj_chains import MjChains
 from handsdvi.kinematics.paradigmatic import FINGER_NAMES
 
-__all__ = ["ChainHand", "RobotHand"]
+__all__ = ["ChainHand", "RobotHand", "spd_solve"]
 
 FloatArray = NDArray[np.float64]
+
+
+def spd_solve(A: FloatArray, b: FloatArray) -> FloatArray:
+    """``A^-1 b`` for a small symmetric positive definite ``A`` (LAPACK ``dposv``).
+
+    The mappings' damped least-squares systems; a quarter of ``numpy.linalg.solve``'s
+    overhead at these sizes. ``A`` and ``b`` are not modified. Falls back to a general solve
+    where ``A`` is not numerically positive definite.
+    """
+    _, x, info = _dposv(A, b, lower=0, overwrite_a=0, overwrite_b=0)
+    if info != 0:
+        return np.asarray(np.linalg.solve(A, b))
+    return np.asarray(x)
 
 
 @runtime_checkable
@@ -117,6 +132,10 @@ class ChainHand:
         # fingers of equal joint counts: one vectorised pass for all of them
         self._stack = ChainStack(self.chains) if len(set(counts)) == 1 else None
         self._k = counts[0]
+        try:  # MuJoCo evaluates the chains at C speed; numpy otherwise
+            self._fast: MjChains | None = MjChains(self.chains)
+        except ImportError:  # pragma: no cover - mujoco is a dependency
+            self._fast = None
 
     @property
     def n_joints(self) -> int:
@@ -125,6 +144,8 @@ class ChainHand:
 
     def fingertip_positions(self, q: FloatArray) -> FloatArray:
         """Fingertips (m, 3), palm frame."""
+        if self._fast is not None:
+            return self._fast.tips(q)
         if self._stack is not None:
             return self._stack.tip_positions(q.reshape(len(self.chains), self._k))
         return np.stack(
@@ -137,6 +158,9 @@ class ChainHand:
 
     def fingertips_and_jacobian(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Fingertips (m, 3) and their Jacobian (3m, n) from one kinematic pass."""
+        if self._fast is not None:
+            tips, Jf = self._fast.tips_and_jacobian(q)
+            return np.array(tips), np.array(Jf)
         m = len(self.chains)
         J = np.zeros((3 * m, self.n_joints))
         if self._stack is not None:

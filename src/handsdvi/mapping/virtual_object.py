@@ -14,6 +14,15 @@ change of radius) and, per fingertip ``i``, ``A_h,i = [I, -[p_i - o_h]x, (p_i - 
 
 The map is incremental: it integrates from the open postures of both hands, in sub-steps of
 at most ``max_step`` of human fingertip travel.
+
+Closed form. With ``d_i = p_i - o`` (so that ``sum d_i = 0``) the normal equations of
+``w = A^+ dx`` decouple: ``A^T A = diag(m I, sum(|d_i|^2 I - d_i d_i^T), sum |d_i|^2 / r^2)``,
+so the translation is the mean fingertip motion, ``do = mean(dx_i)``, the rotation solves the
+3 x 3 system ``(sum |d_i|^2 I - d_i d_i^T) dtheta = sum d_i x dx_i`` (damped by 1e-10 for two
+fingers, whose line leaves the spin about it free) and the radius change is
+``dr = r sum d_i . dx_i / sum |d_i|^2``. The robot's fingertip motions are then
+``dx_r,i = k R do + (R dtheta) x d_r,i + k dr d_r,i / r_r``. :func:`sphere_matrix` builds the
+explicit ``A`` (tests compare the two).
 """
 
 from __future__ import annotations
@@ -25,6 +34,7 @@ from numpy.typing import NDArray
 
 from handsdvi.mapping.base import HandMapping, HandPair
 from handsdvi.mapping.fingertip import tips_and_jacobian
+from handsdvi.mapping.robot import spd_solve
 
 __all__ = ["VirtualSphereMapping", "sphere_matrix"]
 
@@ -33,29 +43,61 @@ FloatArray = NDArray[np.float64]
 
 def sphere_matrix(P: FloatArray) -> tuple[FloatArray, float, FloatArray]:
     """Centre, radius and ``A`` (3m, 7) of the virtual sphere through fingertips ``P`` (m, 3)."""
-    A = _sphere_buffer(P.shape[0])
-    o, r = _sphere_into(P, A)
-    return o, r, A.reshape(3 * P.shape[0], 7)
-
-
-def _sphere_buffer(m: int) -> FloatArray:
-    """An ``A`` buffer (m, 3, 7) with its constant translation block set."""
-    A = np.zeros((m, 3, 7))
-    A[:, 0, 0] = A[:, 1, 1] = A[:, 2, 2] = 1.0
-    return A
-
-
-def _sphere_into(P: FloatArray, A: FloatArray) -> tuple[FloatArray, float]:
-    """Fill the posture-dependent columns of ``A`` (m, 3, 7); return the centre and radius."""
     o = P.mean(axis=0)
     d = P - o
-    r = max(float(np.mean(np.sqrt(np.einsum("ij,ij->i", d, d)))), 1e-6)
+    r = max(float(np.mean(np.linalg.norm(d, axis=1))), 1e-6)
+    m = P.shape[0]
+    A = np.zeros((m, 3, 7))
+    A[:, 0, 0] = A[:, 1, 1] = A[:, 2, 2] = 1.0
     x, y, z = d[:, 0], d[:, 1], d[:, 2]
     A[:, 0, 4], A[:, 0, 5] = z, -y  # -[d]x
     A[:, 1, 3], A[:, 1, 5] = -z, x
     A[:, 2, 3], A[:, 2, 4] = y, -x
-    np.divide(d, r, out=A[:, :, 6])
-    return o, r
+    A[:, :, 6] = d / r
+    return o, r, A.reshape(3 * m, 7)
+
+
+def _sphere_motion(
+    P0: list[list[float]], P1: list[list[float]]
+) -> tuple[list[float], float, list[float], list[float], float]:
+    """The sphere through ``P0`` (m fingertips) and its motion ``w = A^+ (P1 - P0)``.
+
+    Returns the centre, the radius, ``do``, ``dtheta`` and ``dr`` (module docstring, closed
+    form); plain Python arithmetic, faster than numpy calls on m <= 5 points.
+    """
+    m = len(P0)
+    o = [sum(p[j] for p in P0) / m for j in range(3)]
+    d = [(p[0] - o[0], p[1] - o[1], p[2] - o[2]) for p in P0]
+    e = [(q[0] - p[0], q[1] - p[1], q[2] - p[2]) for p, q in zip(P0, P1, strict=True)]
+    r = max(sum(math.sqrt(x * x + y * y + z * z) for x, y, z in d) / m, 1e-6)
+    do = [sum(v[j] for v in e) / m for j in range(3)]
+    # I = sum(|d|^2 I - d d^T), tau = sum d x e
+    sxx = sum(x * x for x, _, _ in d)
+    syy = sum(y * y for _, y, _ in d)
+    szz = sum(z * z for _, _, z in d)
+    sxy = sum(x * y for x, y, _ in d)
+    sxz = sum(x * z for x, _, z in d)
+    syz = sum(y * z for _, y, z in d)
+    a11, a22, a33 = syy + szz + 1e-10, sxx + szz + 1e-10, sxx + syy + 1e-10
+    a12, a13, a23 = -sxy, -sxz, -syz
+    t = [
+        sum(y * ez - z * ey for (_, y, z), (_, ey, ez) in zip(d, e, strict=True)),
+        sum(z * ex - x * ez for (x, _, z), (ex, _, ez) in zip(d, e, strict=True)),
+        sum(x * ey - y * ex for (x, y, _), (ex, ey, _) in zip(d, e, strict=True)),
+    ]
+    # symmetric 3 x 3 solve by the adjugate
+    c11, c12, c13 = a22 * a33 - a23 * a23, a13 * a23 - a12 * a33, a12 * a23 - a13 * a22
+    c22, c23, c33 = a11 * a33 - a13 * a13, a12 * a13 - a11 * a23, a11 * a22 - a12 * a12
+    det = a11 * c11 + a12 * c12 + a13 * c13
+    dth = [
+        (c11 * t[0] + c12 * t[1] + c13 * t[2]) / det,
+        (c12 * t[0] + c22 * t[1] + c23 * t[2]) / det,
+        (c13 * t[0] + c23 * t[1] + c33 * t[2]) / det,
+    ]
+    s2 = sxx + syy + szz
+    dr = r * sum(x * ex + y * ey + z * ez for (x, y, z), (ex, ey, ez) in zip(d, e, strict=True))
+    dr = dr / s2 if s2 > 0 else 0.0
+    return o, r, do, dth, dr
 
 
 class VirtualSphereMapping(HandMapping):
@@ -77,9 +119,8 @@ class VirtualSphereMapping(HandMapping):
         self._lam2 = float(damping) ** 2
         self.max_step = float(max_step)
         m = len(pair.robot.human_fingers)
-        self._Ah = _sphere_buffer(m)
-        self._Ar = _sphere_buffer(m)
-        self._w = np.empty(7)
+        self._R = pair.R.tolist()
+        self._dx = np.empty(3 * m)
         self.reset()
 
     def reset(self) -> None:
@@ -89,26 +130,29 @@ class VirtualSphereMapping(HandMapping):
         self._Ph = self.pair.human_tips(self._qh)
 
     def _substep(self, q_h: FloatArray, P_h: FloatArray) -> None:
-        pair, robot = self.pair, self.robot
-        dX_h = (P_h - self._Ph).reshape(-1)
-        _, r_h = _sphere_into(self._Ph, self._Ah)
-        A_h = self._Ah.reshape(-1, 7)
-        # w = A_h^+ dX_h (damped normal equations: also for two fingers, where A_h is wide)
-        N = A_h.T @ A_h
-        N.reshape(-1)[::8] += 1e-10
-        w = np.linalg.solve(N, A_h.T @ dX_h)
+        robot = self.robot
+        _, r_h, do, dth, dr = _sphere_motion(self._Ph.tolist(), P_h.tolist())
         P_r, J_r = tips_and_jacobian(robot, self._q)
-        _, r_r = _sphere_into(P_r, self._Ar)
+        rows = P_r.tolist()
+        m = len(rows)
+        ox = sum(p[0] for p in rows) / m
+        oy = sum(p[1] for p in rows) / m
+        oz = sum(p[2] for p in rows) / m
+        d_r = [(x - ox, y - oy, z - oz) for x, y, z in rows]
+        r_r = max(sum(math.sqrt(x * x + y * y + z * z) for x, y, z in d_r) / m, 1e-6)
         k = r_r / r_h
-        w_r = self._w
-        w_r[:3] = pair.R @ w[:3]
-        w_r[:3] *= k
-        w_r[3:6] = pair.R @ w[3:6]
-        w_r[6] = k * w[6]
-        dx_r = self._Ar.reshape(-1, 7) @ w_r
+        R = self._R
+        v = [k * (R[i][0] * do[0] + R[i][1] * do[1] + R[i][2] * do[2]) for i in range(3)]
+        wx, wy, wz = (R[i][0] * dth[0] + R[i][1] * dth[1] + R[i][2] * dth[2] for i in range(3))
+        g = k * dr / r_r
+        dx = self._dx
+        for i, (x, y, z) in enumerate(d_r):  # v + w x d + g d
+            dx[3 * i] = v[0] + wy * z - wz * y + g * x
+            dx[3 * i + 1] = v[1] + wz * x - wx * z + g * y
+            dx[3 * i + 2] = v[2] + wx * y - wy * x + g * z
         M = J_r @ J_r.T
         M.reshape(-1)[:: M.shape[0] + 1] += self._lam2
-        self._q += J_r.T @ np.linalg.solve(M, dx_r)
+        self._q += J_r.T @ spd_solve(M, dx)
         np.clip(self._q, robot.lower, robot.upper, out=self._q)
         self._qh[:] = q_h
         self._Ph = P_h
@@ -117,7 +161,12 @@ class VirtualSphereMapping(HandMapping):
         """Integrate the sphere's motion from the last human posture to ``q_h``."""
         pair = self.pair
         P_h = pair.human_tips(q_h)
-        travel = float(np.max(np.linalg.norm(P_h - self._Ph, axis=1)))
+        travel = math.sqrt(
+            max(
+                (a - b) ** 2 + (c - e) ** 2 + (f - g) ** 2
+                for (a, c, f), (b, e, g) in zip(P_h.tolist(), self._Ph.tolist(), strict=True)
+            )
+        )
         n = max(1, math.ceil(travel / self.max_step))
         if n == 1:
             self._substep(q_h, P_h)

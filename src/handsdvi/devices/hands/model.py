@@ -139,9 +139,11 @@ class ImportedHand:
         "_limits",
         "_mj",
         "_palm_id",
+        "_palm_is_world",
         "_palm_moves",
         "_qpos_adr",
         "_site_ids",
+        "_site_list",
         "actuator_joints",
         "actuator_names",
         "couplings",
@@ -249,6 +251,14 @@ class ImportedHand:
         self._jr_palm = np.zeros((3, nv))
         self._jac_all = np.zeros((len(self._site_ids), 3, nv))
         self._all_dofs = bool(np.array_equal(self._dof_adr, np.arange(nv)))
+        # a fixed palm at the model's origin: palm frame = model frame (no transforms to do)
+        mj.mj_kinematics(model, self._data)
+        self._palm_is_world = (
+            not self._palm_moves
+            and bool(np.allclose(self._data.xpos[self._palm_id], 0.0, atol=1e-12))
+            and bool(np.allclose(self._data.xmat[self._palm_id], np.eye(3).ravel(), atol=1e-12))
+        )
+        self._site_list = [int(i) for i in self._site_ids]
         self._jac_palm = np.zeros((len(self._site_ids), 3, len(self._dof_adr)))
 
     def with_model(self, model: Any) -> ImportedHand:
@@ -421,11 +431,17 @@ class ImportedHand:
     # ------------------------------------------------------------------ kinematics
     def _kinematics(self, q: ArrayLike) -> None:
         d = self._data
-        d.qpos[self._qpos_adr] = q
+        if self._all_dofs and self.model.nq == len(self._qpos_adr):
+            d.qpos[:] = q
+        else:
+            d.qpos[self._qpos_adr] = q
         self._mj.mj_kinematics(self.model, d)
 
     def _to_palm(self, out: FloatArray) -> FloatArray:
         d = self._data
+        if self._palm_is_world:
+            np.take(d.site_xpos, self._site_ids, axis=0, out=out)
+            return out
         o = d.xpos[self._palm_id]
         R = d.xmat[self._palm_id].reshape(3, 3)
         np.subtract(d.site_xpos[self._site_ids], o, out=out)
@@ -531,6 +547,10 @@ class ImportedHand:
         mj = self._mj
         d = self._data
         mj.mj_comPos(self.model, d)
+        if self._palm_is_world and self._all_dofs and out.flags.c_contiguous:
+            for k, sid in enumerate(self._site_list):  # straight into the caller's rows
+                mj.mj_jacSite(self.model, d, out[3 * k : 3 * k + 3], None, sid)
+            return
         R = d.xmat[self._palm_id].reshape(3, 3)
         J = self._jac_all
         if self._palm_moves:
