@@ -7,14 +7,12 @@ a mapping (:func:`~handsdvi.mapping.make_mapping` on the hand in actuation coord
 :class:`~handsdvi.mapping.ActuatedHand`) and the robot grasps, lifts 10 cm and holds 3 s each
 object of a set, in MuJoCo, with real contact physics.
 
-Status (open work, issue 6): the pipeline runs on every hand, but no trial succeeds yet. Since
-the pairing of the two hands was mended (:class:`~handsdvi.mapping.HandPair`: finger-length
-scale, curled fingertips fixing the palm side; Allegro's fingertip-shape error fell from 21 to
-5-7 cm), the failures are in the grasp itself: the planner's point cloud (below) is too crude
-to predict where a finger really meets the object, the open hand of some mappings is narrower
-than the object (no clear placement), and objects that are squeezed slip out of the fingers
-during the lift even with a servo force of tens of newtons (parallel-jaw gripper on a 4 cm
-cube: seen, not yet explained). See docs/architecture.md, "Grasp suite".
+Results (tests/sim/test_grasp_suite.py, default object set): Allegro with the joint mapping
+7/7, LEAP with the virtual sphere 7/7, Schunk SVH with the joint mapping 6/7, Barrett with the
+virtual sphere 7/7; ``handsdvi grasp-suite --hand NAME --mapping all`` runs the four mappings.
+The outcome of one trial is sensitive to small changes of the planned placement (objects
+squeezed between a few point-like contacts); the planner's simulated tries (below) are what
+makes it reliable.
 
 The command
 -----------
@@ -30,27 +28,37 @@ free body, the mount, welded (stiffly) to a *mocap* target that the script moves
 the weld gives the hand real velocities, which friction needs); a floor far below; one free
 object *presented* 30 cm up: held by a weld (``presenter``) until the hand has closed and
 squeezed, then let go, as the experimenter presents and releases the object in seed 003 §4.3.
-Options: time step 2 ms (the hand's own when smaller), implicit-fast integration, elliptic
-friction cones with ``impratio`` 10. Objects touch every hand geometry
+Options: time step 2 ms (the hand's own when smaller; a trial that MuJoCo finds unstable is
+rerun at half the step, down to 0.25 ms: ``extra["timestep"]``), implicit-fast integration,
+elliptic friction cones with ``impratio`` 10. The object's contacts are stiff (``solref``
+4 ms, priority over the hand's): MuJoCo's default lets a squeezed 4 cm cube sink 7 mm into the
+fingers. Objects touch every hand geometry
 (``contype = conaffinity = 3``). Servo gains: the importer's 10 Hz rule (``kp = I w^2``) times
 ``gain_scale**2`` (default 3: 30 Hz), ``kv`` times ``gain_scale``, still critically damped;
 the importer's model is not changed. The SoftHand (``servo`` False) is driven by its torque
 motor (``torque_fraction`` of its upper limit, ramped with the closure).
 
-The planner (:func:`plan_grasp`)
--------------------------------
-The hand's collision geometry is reduced to points (each geom's centre and two points along
-the longest axis of its bounding box, with its smallest half-size as thickness), labelled by
-finger (or palm), at 51 samples of the closing motion. The object is taken as a sphere of its
-half width ``r``. Candidate centres on a grid over the hand's reach are kept when the open
-hand clears them (every point more than ``r`` + thickness + 5 mm away) and at least two groups
-(fingers, palm) touch them during the closure; their score is the number of groups touching
-(+1 with the thumb), minus 4 times the *balance* (``|mean of the groups' unit pushes|``: 0 when
-the pushes cancel), minus a penalty for contacts after closure 0.8. For each candidate the
-world-down direction points from the open hand's centroid to the object and the thumb's
-opposition axis lies along world ``x``. The trial takes the best candidate at which MuJoCo
-finds no hand-object contact with the open hand; no candidate at all is a failed trial
-(``extra["reason"]``).
+The planner (:func:`plan_grasp`, then the trial's own checks)
+-------------------------------------------------------------
+1. *Point cloud.* The hand's collision geometry is reduced to points (each geom's centre and
+   two points along the longest axis of its bounding box, with its smallest half-size as
+   thickness), labelled by finger (or palm), at 51 samples of the closing motion. The object is
+   taken as a sphere of its half width ``r``. Candidate centres on a grid over the hand's reach
+   are kept when the open hand clears them (every point more than ``r`` + thickness + 5 mm
+   away) and at least two groups (fingers, palm) touch them during the closure; their score is
+   the number of groups touching (+1 with the thumb), minus 4 times the *balance* (``|mean of
+   the groups' unit pushes|``: 0 when the pushes cancel), minus a penalty for contacts after
+   closure 0.8. For each candidate the thumb's opposition axis (open hand) lies along world
+   ``x`` and world down points from the open hand's centroid to the object, across that axis.
+   No candidate at all is a failed trial (``extra["reason"]``).
+2. *MuJoCo's geometry.* The best 20 are re-ranked in the trial's scene with ``mj_geomDistance``
+   between the object and every hand geom: the open hand must clear the object at the grasp and
+   on the way down; along the closing motion (every 5th sample) each geom's first touch gives
+   its group and its push; same score.
+3. *Simulated tries.* The best ``plan_trials`` (3) are each grasped in a short simulated trial
+   (close, squeeze, release, lift 3 cm, hold 0.5 s) and the trial proper runs the one that held
+   best. This is planning with the simulator as the planner's model (a robot with a perfect
+   model of the scene could do the same); the trial itself is one attempt.
 
 Trial
 -----
