@@ -9,11 +9,11 @@ pytest.importorskip("mujoco")
 
 from handsdvi.devices.hands import hand_names, open_hand, shared_hand_path
 from handsdvi.errors import DataError, ModelError
+from handsdvi.sim.grasp_planner import HandCloud
 from handsdvi.sim.grasp_suite import (
     DEFAULT_OBJECTS,
     SuiteParams,
     _Command,
-    _HandCloud,
     build_scene,
     plan_grasp,
     resolve_objects,
@@ -42,7 +42,7 @@ def test_plan_grasp_candidates_clear_the_open_hand() -> None:
         np.testing.assert_allclose(p.R @ p.R.T, np.eye(3), atol=1e-9)
         assert np.linalg.det(p.R) == pytest.approx(1.0)
         assert 0.0 <= p.balance <= 1.0 + 1e-9 and 0.0 <= p.s_contact <= 1.0
-    cloud = _HandCloud(hand, cmd.A[:1])  # the open hand
+    cloud = HandCloud(hand, cmd.A[:1])  # the open hand
     gap = np.linalg.norm(cloud.points[0] - plans[0].center, axis=1) - cloud.thickness
     assert np.all(gap > obj.half_width)
 

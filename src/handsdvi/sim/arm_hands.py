@@ -28,7 +28,8 @@ import numpy as np
 from handsdvi.errors import ModelError
 from handsdvi.sim._mujoco import require_mujoco
 from handsdvi.sim.arm_model import ArmHand
-from handsdvi.sim.grasp_suite import SuiteObject, _Command, _HandCloud, plan_grasp, stiffen_servos
+from handsdvi.sim.grasp_planner import HandCloud, plan_grasp
+from handsdvi.sim.grasp_suite import SuiteObject, _Command, stiffen_servos
 
 __all__ = ["imported_arm_hand"]
 
@@ -86,7 +87,7 @@ def imported_arm_hand(
             text = spec.to_xml()
     except ValueError as e:
         raise ModelError(f"arm hand: MuJoCo refused hand {hand.name!r}: {e}") from e
-    cloud = _HandCloud(hand, cmd.A[:1])
+    cloud = HandCloud(hand, cmd.A[:1])
     thumb = [i for i, f in enumerate(hand.human_fingers) if f == "thumb"]
     k = thumb[0] if thumb else 0
     tips = [int(np.flatnonzero(cloud.label == f)[0]) for f in range(len(hand.fingertip_sites))]
