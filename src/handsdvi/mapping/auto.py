@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handsdvi.errors import DataError
+from handsdvi.kinematics.grasp_postures import primitive_posture
 from handsdvi.kinematics.paradigmatic import ParadigmaticHand
 from handsdvi.mapping.base import HandMapping, HandPair, make_mapping
 from handsdvi.synergy import SynergyBasis
@@ -46,18 +47,16 @@ def robot_synergies(
 
 
 def default_human_postures(n: int = 15) -> FloatArray:
-    """Postures of the built-in reach-to-grasp generator (:mod:`handsdvi.sim.operator`).
+    """Postures spanned by the grasp primitives (:mod:`handsdvi.kinematics.grasp_postures`).
 
     Power, intermediate and precision closings (precision 0, 0.5, 1), each with spreads
     -0.5, 0, 0.5, sampled at ``n`` closures from a pre-shape (-0.5) to a squeeze (1.4), clipped
-    to the paradigmatic hand's limits: (9 n, 20) rad.
+    to the paradigmatic hand's limits: (9 n, 20) rad. The closure scales the spread too, as in
+    the reach-to-grasp generator.
     """
-    from handsdvi.sim.operator import Grasp, GraspIntent, OperatorProfile
-
-    intent = GraspIntent(OperatorProfile("synergies", style_deg=0.0, repeat_deg=0.0), [Grasp(1.0)])
     lim = ParadigmaticHand().limits
     Q = [
-        np.clip(intent.posture(Grasp(1.0, precision=p, spread=sp), float(c)), lim[:, 0], lim[:, 1])
+        np.clip(primitive_posture(float(c), p, sp * float(c)), lim[:, 0], lim[:, 1])
         for p in (0.0, 0.5, 1.0)
         for sp in (-0.5, 0.0, 0.5)
         for c in np.linspace(-0.5, 1.4, n)

@@ -68,6 +68,7 @@ from numpy.typing import ArrayLike, NDArray
 from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 from handsdvi.kinematics.chain import ChainStack
+from handsdvi.kinematics.grasp_postures import Q_OPEN, Q_POWER, Q_PRECISION, Q_SPREAD
 from handsdvi.kinematics.paradigmatic import JOINT_NAMES_20, ParadigmaticHand
 from handsdvi.sim.profiles import minimum_jerk
 
@@ -107,53 +108,8 @@ def hand_length_for_index(index_length: float) -> float:
     return check_float("index_length", index_length, positive=True) / _INDEX_RATIO
 
 
-def _posture(deg: dict[str, float]) -> FloatArray:
-    q = np.zeros(len(JOINT_NAMES_20))
-    for name, v in deg.items():
-        q[JOINT_NAMES_20.index(name)] = math.radians(v)
-    q.setflags(write=False)
-    return q
-
-
-def _fingers(mcp: float, pip: float, dip: float, **extra: float) -> dict[str, float]:
-    d = {}
-    for f in "IMRL":
-        d[f"{f}_MCP"], d[f"{f}_PIP"], d[f"{f}_DIP"] = mcp, pip, dip
-    d.update(extra)
-    return d
-
-
-Q_OPEN = _posture({**_fingers(8, 8, 4), "T_ROT": 25, "T_ABD": -10, "T_MCP": 10, "T_IP": 10})
-"""Relaxed open hand (degrees: fingers 8 / 8 / 4 at MCP / PIP / DIP; thumb rotation 25,
-abduction -10, MCP and IP 10)."""
-
-Q_POWER = _posture(
-    {
-        **_fingers(70, 85, 50, R_MCP=80, L_MCP=85, R_PIP=95, L_PIP=95),
-        "T_ROT": 55,
-        "T_ABD": -10,
-        "T_MCP": 40,
-        "T_IP": 30,
-    }
-)
-"""Power grasp closed on nothing (a loose fist, the thumb over the fingers): fingers MCP 70-85,
-PIP 85-95, DIP 50; thumb rotation 55, abduction -10, MCP 40, IP 30 degrees."""
-
-Q_PRECISION = _posture(
-    {
-        **_fingers(35, 35, 15, R_MCP=55, L_MCP=65, R_PIP=70, L_PIP=80),
-        "T_ROT": 75,
-        "T_ABD": -10,
-        "T_MCP": 30,
-        "T_IP": 25,
-    }
-)
-"""Precision grasp of a small object: index and middle MCP 35, PIP 35, DIP 15, ring and little
-tucked (MCP 55 / 65, PIP 70 / 80); the thumb opposed (rotation 75, abduction -10, MCP 30,
-IP 25), its tip 4.5-5.5 cm from the index tip."""
-
-Q_SPREAD = _posture({"I_ABD": 10, "M_ABD": 0, "R_ABD": 10, "L_ABD": 15, "T_ABD": 10})
-"""Finger spread per unit ``s`` (degrees of abduction away from the middle finger)."""
+# the grasp primitives live with the hand model (the mappings use them too); named here as well
+# for the generator's users
 
 
 @dataclass(frozen=True)
