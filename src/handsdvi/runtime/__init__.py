@@ -1,0 +1,1 @@
+"""The runtime: fixed-rate loop, wire format, stations and links (issue 7, in progress)."""

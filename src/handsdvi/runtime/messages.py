@@ -1,0 +1,219 @@
+"""The wire format between a master station and a slave station (issue 7, item 2).
+
+Every message is one datagram, little-endian, fixed layout per type::
+
+    offset size field
+    0      2    magic b"HD"
+    2      1    version (FORMAT_VERSION)
+    3      1    type (MessageType)
+    4      2    faults: the sender's fault flags (Fault bits), carried in every message
+    6      2    payload length (bytes; fixed per type)
+    8      4    sequence number (per sender and type, wraps at 2**32)
+    12     8    send time (s, the sender's monotonic clock)
+    20     n    payload
+    20+n   4    CRC-32 of bytes 0 .. 20+n (zlib.crc32)
+
+Payloads (``f64`` unless said otherwise; synergy vectors have room for :data:`MAX_SYNERGIES`
+values and carry their count):
+
+* ``COMMAND`` (master -> slave): ``k`` (u8), 7 pad bytes, ``sigma`` (8): the normalised
+  synergy command of the position channel (seed 001 §4).
+* ``STATE`` (slave -> master): ``k`` (u8), 7 pad, ``sigma`` (8), ``z`` (8): the slave's synergy
+  state and the synergy force for the master to render (seed 001 eq. 8), then ``tau_int``.
+* ``HEARTBEAT``: no payload (a station that has nothing to say still says it is alive).
+* ``ESTOP``: ``reason`` (u16) and 6 pad bytes: stop now, whatever the state.
+
+:func:`encode` writes into a caller's buffer (no allocation on the hot path);
+:func:`decode` validates everything a network can break (length, magic, version, type, payload
+size, checksum, finite values, ``k`` range) and raises :class:`MessageError` naming what was
+expected and what came. A newer version is refused with a message saying so.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+import zlib
+from dataclasses import dataclass, field
+from enum import IntEnum, IntFlag
+
+import numpy as np
+from numpy.typing import NDArray
+
+from handsdvi.errors import DataError
+
+__all__ = [
+    "FORMAT_VERSION",
+    "HEADER_SIZE",
+    "MAX_SYNERGIES",
+    "Fault",
+    "Message",
+    "MessageError",
+    "MessageType",
+    "decode",
+    "encode",
+    "message_size",
+]
+
+FloatArray = NDArray[np.float64]
+
+FORMAT_VERSION = 1
+MAGIC = b"HD"
+MAX_SYNERGIES = 8
+_HEADER = struct.Struct("<2sBBHHId")
+HEADER_SIZE = _HEADER.size  # 20
+_CRC = struct.Struct("<I")
+
+
+class MessageType(IntEnum):
+    """What a message carries."""
+
+    COMMAND = 1
+    STATE = 2
+    HEARTBEAT = 3
+    ESTOP = 4
+
+
+class Fault(IntFlag):
+    """Fault flags a station carries in every message it sends."""
+
+    NONE = 0
+    NON_FINITE = 1  # a non-finite value was rejected
+    OUT_OF_RANGE = 2  # a value beyond its range was clamped or rejected
+    WATCHDOG = 4  # the peer went silent
+    ESTOP = 8  # an emergency stop is latched
+    SATURATED = 16  # a force or torque hit its limit
+    RATE_LIMITED = 32  # a command was rate limited
+    SENSOR = 64  # a sensor dropped out
+
+
+_PAYLOAD = {
+    MessageType.COMMAND: struct.Struct(f"<B7x{MAX_SYNERGIES}d"),
+    MessageType.STATE: struct.Struct(f"<B7x{MAX_SYNERGIES}d{MAX_SYNERGIES}dd"),
+    MessageType.HEARTBEAT: struct.Struct("<"),
+    MessageType.ESTOP: struct.Struct("<H6x"),
+}
+
+
+class MessageError(DataError):
+    """A datagram that is not a valid message of this format."""
+
+
+@dataclass
+class Message:
+    """A decoded message (the fields its type carries; the others stay empty)."""
+
+    type: MessageType
+    seq: int
+    send_time: float
+    faults: Fault = Fault.NONE
+    sigma: FloatArray = field(default_factory=lambda: np.zeros(0))
+    z: FloatArray = field(default_factory=lambda: np.zeros(0))
+    tau_int: float = 0.0
+    reason: int = 0
+
+
+def message_size(kind: MessageType) -> int:
+    """Bytes on the wire of a message of type ``kind``."""
+    return HEADER_SIZE + _PAYLOAD[kind].size + _CRC.size
+
+
+def encode(
+    buf: bytearray | memoryview,
+    kind: MessageType,
+    seq: int,
+    send_time: float,
+    faults: int = 0,
+    sigma: FloatArray | None = None,
+    z: FloatArray | None = None,
+    tau_int: float = 0.0,
+    reason: int = 0,
+) -> int:
+    """Write one message into ``buf`` (at least :func:`message_size` bytes); return its size.
+
+    Not validated beyond what ``struct`` checks (the sender's own values); the receiver's
+    :func:`decode` validates.
+    """
+    body = _PAYLOAD[kind]
+    n = HEADER_SIZE + body.size
+    header = (MAGIC, FORMAT_VERSION, int(kind), int(faults), body.size, seq & 0xFFFFFFFF)
+    _HEADER.pack_into(buf, 0, *header, send_time)
+    if kind is MessageType.COMMAND or kind is MessageType.STATE:
+        s = sigma if sigma is not None else np.zeros(0)
+        k = len(s)
+        vals = list(s) + [0.0] * (MAX_SYNERGIES - k)
+        if kind is MessageType.COMMAND:
+            body.pack_into(buf, HEADER_SIZE, k, *vals)
+        else:
+            zz = z if z is not None else np.zeros(k)
+            zvals = list(zz) + [0.0] * (MAX_SYNERGIES - len(zz))
+            body.pack_into(buf, HEADER_SIZE, k, *vals, *zvals, tau_int)
+    elif kind is MessageType.ESTOP:
+        body.pack_into(buf, HEADER_SIZE, reason)
+    _CRC.pack_into(buf, n, zlib.crc32(memoryview(buf)[:n]))
+    return n + _CRC.size
+
+
+def decode(data: bytes | bytearray | memoryview) -> Message:
+    """Validate and decode one datagram.
+
+    Raises
+    ------
+    MessageError
+        Too short, wrong magic, a newer or unknown version, an unknown type, a payload length
+        that is not the type's, a length that is not the declared one, a bad checksum, a
+        synergy count beyond :data:`MAX_SYNERGIES`, or a non-finite value.
+    """
+    mv = memoryview(data)
+    if len(mv) < HEADER_SIZE + _CRC.size:
+        raise MessageError(
+            f"message: expected at least {HEADER_SIZE + _CRC.size} bytes, got {len(mv)}"
+        )
+    magic, version, kind, faults, plen, seq, t = _HEADER.unpack_from(mv, 0)
+    if magic != MAGIC:
+        raise MessageError(f"message: expected magic {MAGIC!r}, got {bytes(magic)!r}")
+    if version != FORMAT_VERSION:
+        newer = " (newer than this handsdvi: upgrade it)" if version > FORMAT_VERSION else ""
+        raise MessageError(f"message: expected version {FORMAT_VERSION}, got {version}{newer}")
+    try:
+        mtype = MessageType(kind)
+    except ValueError:
+        raise MessageError(
+            f"message: unknown type {kind}; expected one of {[int(m) for m in MessageType]}"
+        ) from None
+    body = _PAYLOAD[mtype]
+    if plen != body.size:
+        raise MessageError(
+            f"message: a {mtype.name} payload is {body.size} bytes, the header says {plen}"
+        )
+    n = HEADER_SIZE + plen
+    if len(mv) != n + _CRC.size:
+        raise MessageError(
+            f"message: expected {n + _CRC.size} bytes for {mtype.name}, got {len(mv)}"
+        )
+    (crc,) = _CRC.unpack_from(mv, n)
+    if crc != zlib.crc32(mv[:n]):
+        raise MessageError("message: checksum mismatch (corrupted in transit)")
+    if not math.isfinite(t):
+        raise MessageError(f"message: send time must be finite, got {t}")
+    try:
+        fl = Fault(faults)
+    except ValueError:
+        raise MessageError(f"message: unknown fault bits in {faults:#06x}") from None
+    msg = Message(mtype, int(seq), float(t), fl)
+    if mtype is MessageType.COMMAND or mtype is MessageType.STATE:
+        vals = body.unpack_from(mv, HEADER_SIZE)
+        k = int(vals[0])
+        if k > MAX_SYNERGIES:
+            raise MessageError(f"message: at most {MAX_SYNERGIES} synergies, got k = {k}")
+        msg.sigma = np.array(vals[1 : 1 + k])
+        if mtype is MessageType.STATE:
+            msg.z = np.array(vals[1 + MAX_SYNERGIES : 1 + MAX_SYNERGIES + k])
+            msg.tau_int = float(vals[-1])
+        if not (np.all(np.isfinite(msg.sigma)) and np.all(np.isfinite(msg.z))) or not math.isfinite(
+            msg.tau_int
+        ):
+            raise MessageError(f"message: non-finite value in a {mtype.name} message")
+    elif mtype is MessageType.ESTOP:
+        (msg.reason,) = body.unpack_from(mv, HEADER_SIZE)
+    return msg

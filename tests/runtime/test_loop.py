@@ -1,0 +1,54 @@
+"""The fixed-rate loop on a simulated clock (exact) and, loosely, on the real one."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from handsdvi.errors import DataError
+from handsdvi.runtime.loop import FixedRateLoop, SimulatedClock
+
+
+def test_an_absolute_schedule_with_misses_counted() -> None:
+    clock = SimulatedClock()
+    loop = FixedRateLoop(1000.0, clock=clock)
+    seen: list[tuple[int, float]] = []
+
+    def step(k: int, t: float) -> None:
+        seen.append((k, t))
+        clock.advance(0.0025 if k == 10 else 0.0002)  # one step takes 2.5 periods
+
+    st = loop.run(step, n_steps=100)
+    assert st.steps == 100 and [k for k, _ in seen] == list(range(100))
+    np.testing.assert_allclose([t for _, t in seen], np.arange(100) * 1e-3, atol=1e-12)
+    # step 10 ends at 12.5 ms, after its next deadline (11 ms); step 11 then starts 1.5 periods
+    # late and ends at 12.7 ms, after 12 ms: two overruns; step 12 starts 0.7 periods late
+    assert st.overruns == 2
+    assert st.late_starts == 2 and st.deadline_miss_ratio == pytest.approx(0.02)
+    assert st.lateness_hist == (98, 0, 1, 1)
+    assert st.slack.min() == pytest.approx(1e-3 - 2.5e-3)
+    assert st.achieved_rate_hz == pytest.approx(1000.0, rel=0.02)
+    j = st.as_json()
+    assert j["steps"] == 100 and j["overruns"] == 2 and j["dt_ms"]["p50"] == pytest.approx(1.0)
+
+
+def test_stop_by_duration_or_by_the_step() -> None:
+    clock = SimulatedClock()
+    loop = FixedRateLoop(500.0, clock=clock)
+    assert loop.run(lambda k, t: None, duration=0.1).steps == 50
+    assert loop.run(lambda k, t: k == 4, n_steps=100).steps == 5
+
+
+def test_bad_parameters() -> None:
+    with pytest.raises(DataError, match="rate_hz"):
+        FixedRateLoop(0.0)
+    with pytest.raises(DataError, match="spin"):
+        FixedRateLoop(1000.0, spin=0.002)
+    with pytest.raises(DataError, match="n_steps or duration"):
+        FixedRateLoop(1000.0, clock=SimulatedClock()).run(lambda k, t: None)
+
+
+def test_the_real_clock_runs_the_schedule() -> None:
+    # correctness only (timing belongs to benchmarks): every period ran, in order, none skipped
+    st = FixedRateLoop(1000.0).run(lambda k, t: None, n_steps=50)
+    assert st.steps == 50 and st.dt.size == 49 and np.all(st.dt > 0)

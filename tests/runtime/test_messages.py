@@ -1,0 +1,110 @@
+"""The station wire format: round trips, and every way a datagram can be wrong."""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from handsdvi.runtime.messages import (
+    FORMAT_VERSION,
+    Fault,
+    MessageError,
+    MessageType,
+    decode,
+    encode,
+    message_size,
+)
+
+
+def _wire(kind: MessageType, **kw: object) -> bytes:
+    buf = bytearray(message_size(kind))
+    n = encode(buf, kind, **kw)  # type: ignore[arg-type]
+    assert n == len(buf)
+    return bytes(buf)
+
+
+def test_round_trips() -> None:
+    sigma, z = np.array([0.1, 0.5, 0.9]), np.array([-1.0, 2.0, 0.25])
+    wire = _wire(
+        MessageType.STATE,
+        seq=7,
+        send_time=1.5,
+        faults=Fault.SATURATED,
+        sigma=sigma,
+        z=z,
+        tau_int=0.03,
+    )
+    m = decode(wire)
+    assert (m.type, m.seq, m.send_time, m.faults) == (MessageType.STATE, 7, 1.5, Fault.SATURATED)
+    np.testing.assert_array_equal(m.sigma, sigma)
+    np.testing.assert_array_equal(m.z, z)
+    assert m.tau_int == 0.03
+    c = decode(_wire(MessageType.COMMAND, seq=2**32 + 3, send_time=0.0, sigma=sigma))
+    assert c.seq == 3  # wraps
+    np.testing.assert_array_equal(c.sigma, sigma)
+    assert decode(_wire(MessageType.HEARTBEAT, seq=1, send_time=2.0)).type is MessageType.HEARTBEAT
+    assert decode(_wire(MessageType.ESTOP, seq=1, send_time=2.0, reason=5)).reason == 5
+    assert message_size(MessageType.COMMAND) == 20 + 72 + 4
+
+
+def test_bad_datagrams_are_refused_with_a_reason() -> None:
+    good = bytearray(_wire(MessageType.COMMAND, seq=1, send_time=1.0, sigma=np.array([0.5])))
+    with pytest.raises(MessageError, match="at least"):
+        decode(good[:10])
+    bad = bytearray(good)
+    bad[0:2] = b"XX"
+    with pytest.raises(MessageError, match="magic"):
+        decode(bad)
+    bad = bytearray(good)
+    bad[2] = FORMAT_VERSION + 1
+    with pytest.raises(MessageError, match="newer"):
+        decode(bad)
+    bad = bytearray(good)
+    bad[3] = 99
+    with pytest.raises(MessageError, match="unknown type 99"):
+        decode(bad)
+    with pytest.raises(MessageError, match="expected 96 bytes"):
+        decode(good + b"\0")
+    bad = bytearray(good)
+    bad[30] ^= 0xFF
+    with pytest.raises(MessageError, match="checksum"):
+        decode(bad)
+    nan = bytearray(_wire(MessageType.COMMAND, seq=1, send_time=1.0, sigma=np.array([np.nan])))
+    with pytest.raises(MessageError, match="non-finite"):
+        decode(nan)
+    bad = bytearray(good)
+    struct.pack_into("<B", bad, 20, 9)  # k = 9 > 8, checksum recomputed
+    import zlib
+
+    struct.pack_into("<I", bad, len(bad) - 4, zlib.crc32(bad[:-4]))
+    with pytest.raises(MessageError, match="at most 8"):
+        decode(bad)
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.binary(max_size=200))
+def test_the_decoder_never_fails_but_with_a_message_error(data: bytes) -> None:
+    try:
+        decode(data)
+    except MessageError:
+        pass
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.sampled_from([MessageType.COMMAND, MessageType.STATE]),
+    st.lists(st.floats(-1e6, 1e6), min_size=0, max_size=8),
+    st.integers(0, 2**32 - 1),
+    st.integers(0, 80),
+)
+def test_single_bit_flips_are_caught(
+    kind: MessageType, vals: list[float], seq: int, bit: int
+) -> None:
+    good = bytearray(_wire(kind, seq=seq, send_time=3.0, sigma=np.array(vals), z=np.array(vals)))
+    good[bit // 8] ^= 1 << (bit % 8)
+    with pytest.raises(MessageError):
+        decode(good)
