@@ -1,0 +1,282 @@
+"""Links between stations: in-process (with fault injection) and Zenoh (issue 7, item 2).
+
+A link endpoint sends datagrams (bytes of :mod:`handsdvi.runtime.messages`) and hands over,
+without blocking, those that arrived since the last call: :meth:`send`, :meth:`receive`. The
+same stations run on either:
+
+* :class:`InProcessLink` (``InProcessLink.pair(clock)``): two endpoints in one process, on the
+  stations' clock, with injectable faults (:class:`Faults`: delay, jitter, loss, duplication,
+  reordering, corruption; seeded, so a test sees the same faults every run);
+* :class:`ZenohLink`: a Zenoh session (``eclipse-zenoh``) publishing on one key expression
+  and subscribing to another; ``listen`` / ``connect`` endpoints, multicast scouting off (a
+  station talks to the peer it is given, nobody else's discovery reaches it).
+
+:class:`ChannelStats` measures a receiving channel from the messages' own headers: latency
+(receive time minus send time plus the clock offset, when known), loss (gaps in the sequence
+numbers), reordering and duplicates.
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+import threading
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from handsdvi._checks import check_float
+from handsdvi.errors import DataError
+
+__all__ = ["ChannelStats", "Faults", "InProcessLink", "Link", "ZenohLink"]
+
+
+class Link(Protocol):
+    """One endpoint of a link."""
+
+    def send(self, data: bytes) -> None:
+        """Send one datagram (never blocks)."""
+        ...
+
+    def receive(self) -> list[bytes]:
+        """The datagrams arrived since the last call, in arrival order (never blocks)."""
+        ...
+
+    def close(self) -> None:
+        """Release the endpoint."""
+        ...
+
+
+@dataclass(frozen=True)
+class Faults:
+    """Faults an :class:`InProcessLink` injects on the way (each datagram independently).
+
+    Parameters
+    ----------
+    delay : float
+        One-way delay (s).
+    jitter : float
+        Uniform extra delay in ``[0, jitter)`` (s): datagrams overtake each other when it
+        exceeds the send interval.
+    loss, duplicate, corrupt : float
+        Probabilities of dropping a datagram, delivering it twice, flipping one of its bits.
+    seed : int
+    """
+
+    delay: float = 0.0
+    jitter: float = 0.0
+    loss: float = 0.0
+    duplicate: float = 0.0
+    corrupt: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for key in ("delay", "jitter"):
+            check_float(key, getattr(self, key), nonnegative=True)
+        for key in ("loss", "duplicate", "corrupt"):
+            v = check_float(key, getattr(self, key), nonnegative=True)
+            if v > 1.0:
+                raise DataError(f"{key}: expected a probability in [0, 1], got {v}")
+
+
+class _Pipe:
+    """One direction of an in-process link: a time-ordered queue of pending datagrams."""
+
+    def __init__(self, clock: Any, faults: Faults, seed: int) -> None:
+        self.clock, self.faults = clock, faults
+        self.rng = np.random.default_rng(seed)
+        self.pending: list[tuple[float, int, bytes]] = []
+        self.n = 0
+
+    def put(self, data: bytes) -> None:
+        f = self.faults
+        if f.loss and self.rng.random() < f.loss:
+            return
+        copies = 2 if f.duplicate and self.rng.random() < f.duplicate else 1
+        for _ in range(copies):
+            d = data
+            if f.corrupt and self.rng.random() < f.corrupt and d:
+                b = bytearray(d)
+                i = int(self.rng.integers(0, 8 * len(b)))
+                b[i // 8] ^= 1 << (i % 8)
+                d = bytes(b)
+            jitter = f.jitter * self.rng.random() if f.jitter else 0.0
+            heapq.heappush(self.pending, (self.clock.now() + f.delay + jitter, self.n, d))
+            self.n += 1
+
+    def take(self) -> list[bytes]:
+        now = self.clock.now()
+        out = []
+        while self.pending and self.pending[0][0] <= now:
+            out.append(heapq.heappop(self.pending)[2])
+        return out
+
+
+class InProcessLink:
+    """An endpoint of an in-process link (build both with :meth:`pair`)."""
+
+    def __init__(self, out: _Pipe, inbox: _Pipe) -> None:
+        self._out, self._in = out, inbox
+        self.closed = False
+
+    @classmethod
+    def pair(
+        cls, clock: Any, faults: Faults | None = None, back_faults: Faults | None = None
+    ) -> tuple[InProcessLink, InProcessLink]:
+        """Two connected endpoints ``(a, b)`` on ``clock``.
+
+        ``faults`` apply on a -> b, ``back_faults`` on b -> a (default: the same).
+        """
+        f = faults or Faults()
+        ab = _Pipe(clock, f, f.seed)
+        ba = _Pipe(clock, back_faults or f, (back_faults or f).seed + 1)
+        return cls(ab, ba), cls(ba, ab)
+
+    def send(self, data: bytes) -> None:
+        """Queue ``data`` for the peer (dropped silently once closed, as a network would)."""
+        if not self.closed:
+            self._out.put(bytes(data))
+
+    def receive(self) -> list[bytes]:
+        """What has arrived by now on the link's clock."""
+        return [] if self.closed else self._in.take()
+
+    def close(self) -> None:
+        """Stop sending and receiving."""
+        self.closed = True
+
+
+class ZenohLink:
+    """A Zenoh endpoint: publish on ``key_out``, receive what is published on ``key_in``.
+
+    Parameters
+    ----------
+    key_out, key_in : str
+        Key expressions (e.g. ``handsdvi/<session>/command`` and ``.../state``).
+    listen, connect : list of str, optional
+        Zenoh endpoints (``tcp/127.0.0.1:7447``); a station listens or connects.
+    open_session : callable, optional
+        ``zenoh.open`` (injectable for tests of the configuration).
+
+    Raises
+    ------
+    DataError
+        No endpoint given, or a key expression Zenoh refuses.
+    ImportError
+        ``eclipse-zenoh`` is not installed (``pip install handsdvi[net]``).
+    """
+
+    def __init__(
+        self,
+        key_out: str,
+        key_in: str,
+        listen: list[str] | None = None,
+        connect: list[str] | None = None,
+        open_session: Callable[[Any], Any] | None = None,
+    ) -> None:
+        import zenoh
+
+        if not listen and not connect:
+            raise DataError("ZenohLink: give listen or connect endpoints (e.g. tcp/127.0.0.1:7447)")
+        conf = zenoh.Config()
+        conf.insert_json5("mode", json.dumps("peer"))
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        if listen:
+            conf.insert_json5("listen/endpoints", json.dumps(list(listen)))
+        if connect:
+            conf.insert_json5("connect/endpoints", json.dumps(list(connect)))
+        self.config = conf
+        self._lock = threading.Lock()
+        self._inbox: deque[bytes] = deque()
+        self.session = (open_session or zenoh.open)(conf)
+        try:
+            self._pub = self.session.declare_publisher(key_out)
+            self._sub = self.session.declare_subscriber(key_in, self._on_sample)
+        except Exception as e:  # zenoh.ZError: a bad key expression
+            self.session.close()
+            raise DataError(f"ZenohLink: key expressions {key_out!r}, {key_in!r}: {e}") from e
+
+    def _on_sample(self, sample: Any) -> None:
+        data = sample.payload.to_bytes()
+        with self._lock:
+            self._inbox.append(bytes(data))
+
+    def send(self, data: bytes) -> None:
+        """Publish one datagram."""
+        self._pub.put(bytes(data))
+
+    def receive(self) -> list[bytes]:
+        """What the subscriber has received since the last call."""
+        with self._lock:
+            out = list(self._inbox)
+            self._inbox.clear()
+        return out
+
+    def close(self) -> None:
+        """Undeclare and close the session."""
+        try:
+            self._sub.undeclare()
+            self._pub.undeclare()
+        finally:
+            self.session.close()
+
+
+class ChannelStats:
+    """Latency, loss, reordering and duplicates of one receiving channel (module docstring).
+
+    Parameters
+    ----------
+    offset : float
+        The sender's clock minus the receiver's (s), subtracted from send times (0 on one
+        machine's monotonic clock).
+    """
+
+    def __init__(self, offset: float = 0.0) -> None:
+        self.offset = float(offset)
+        self.latencies: list[float] = []
+        self.received = 0
+        self.duplicates = 0
+        self.reordered = 0
+        self._first: int | None = None
+        self._highest = -1
+        self._seen: set[int] = set()
+
+    def update(self, seq: int, send_time: float, recv_time: float) -> None:
+        """Count one received message."""
+        if seq in self._seen:
+            self.duplicates += 1
+            return
+        self._seen.add(seq)
+        self.received += 1
+        if self._first is None:
+            self._first = seq
+        if seq < self._highest:
+            self.reordered += 1
+        self._highest = max(self._highest, seq)
+        self.latencies.append(recv_time - (send_time - self.offset))
+
+    @property
+    def expected(self) -> int:
+        """Messages the sequence numbers say were sent (first to highest seen)."""
+        return 0 if self._first is None else self._highest - self._first + 1
+
+    @property
+    def loss_ratio(self) -> float:
+        """Missing over expected."""
+        return 1.0 - self.received / self.expected if self.expected else 0.0
+
+    def as_json(self) -> dict[str, Any]:
+        """``received, expected, loss_ratio, reordered, duplicates, latency_ms {p50, p99, max}``."""
+        lat = np.asarray(self.latencies)
+        p50, p99, mx = (np.percentile(lat, [50, 99, 100]) * 1e3) if lat.size else (0.0, 0.0, 0.0)
+        return {
+            "received": self.received,
+            "expected": self.expected,
+            "loss_ratio": self.loss_ratio,
+            "reordered": self.reordered,
+            "duplicates": self.duplicates,
+            "latency_ms": {"p50": float(p50), "p99": float(p99), "max": float(mx)},
+        }
