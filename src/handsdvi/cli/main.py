@@ -20,6 +20,7 @@ from handsdvi.cli import (
     hands,
     main_job,
     softhand,
+    station,
     synergies,
     teleop,
 )
@@ -38,6 +39,7 @@ app.add_typer(softhand.app, name="softhand")
 app.add_typer(grasp.app, name="grasp")
 app.add_typer(hands.app, name="hands")
 app.add_typer(arm.app, name="arm")
+app.add_typer(station.app, name="station")
 synergies.app.command("demo")(demo.demo)
 app.command("demo")(main_job.demo)
 app.command("calibrate")(teleop.calibrate)

@@ -29,6 +29,7 @@ then on and the SoftHand holds its last valid reference. The reason is kept in
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,7 +45,7 @@ from handsdvi.sim.softhand_scenarios import DT, identified_model, make_rig
 from handsdvi.sim.worn import WornExoskeleton
 from handsdvi.synergy.calibration import Calibration
 
-__all__ = ["TeleopRecord", "TeleopSession"]
+__all__ = ["MasterSide", "TeleopRecord", "TeleopSession"]
 
 FloatArray = NDArray[np.float64]
 
@@ -96,6 +97,113 @@ class TeleopRecord:
         )  # fmt: skip
 
 
+class MasterSide:
+    """The operator's end of the bilateral step: operator, worn master and synergy port.
+
+    Steps 1-4 of the module docstring, run once per haptic period by :meth:`step`, with the
+    slave reached through two callables: ``command(closure)`` sends the position channel's
+    reference, ``slave_state()`` returns ``(tau_int, u_s)``, the slave's last interaction
+    torque and normalised closure. :class:`TeleopSession` wires them to a SoftHand in the same
+    process; :class:`~handsdvi.runtime.stations.MasterStation` to a link.
+
+    Parameters
+    ----------
+    calibration, profile, law, master, law_params, rate_limit
+        As :class:`TeleopSession`.
+    dt : float
+        The haptic period (s).
+    """
+
+    def __init__(
+        self,
+        calibration: Calibration,
+        profile: OperatorProfile,
+        law: str = "impedance",
+        master: str = "hglove",
+        law_params: dict[str, float] | None = None,
+        rate_limit: float = 2.0,
+        dt: float = DT,
+    ) -> None:
+        if calibration.basis.n_dims != 9:
+            raise DataError(
+                f"calibration: expected a 9-D fingertip basis (thumb, index, middle), got "
+                f"{calibration.basis.n_dims}-D; calibrate with `handsdvi calibrate`"
+            )
+        self.dt = dt
+        self.operator = SimulatedOperator(profile)
+        self.master = make_master(master, dt)
+        self.worn = WornExoskeleton(self.master, self.operator)
+        self.port = SynergyPort(
+            calibration, make_law(law, calibration, **(law_params or {})), dt, rate_limit
+        )
+        self.fault: str | None = None
+        self.encoder_fault: float | None = None
+        self.F_felt = np.zeros(9)
+        self.F_des = np.zeros(9)
+        self.X = np.zeros(9)
+        self.X_dot = np.zeros(9)
+        self._zero = np.zeros(9)
+
+    def settle(self, q: FloatArray) -> None:
+        """Start with the operator at rest in posture ``q`` (20,) and the port at its closure."""
+        self.operator.reset(q)
+        self.worn.settle()
+        X = self.master.read().X
+        self.port.position(X)
+        self.port.reset(min(max(self.port.u_m, 0.0), 1.0))
+        self.X[:] = X
+        self.X_dot[:] = 0.0
+
+    def _read_master(self) -> tuple[FloatArray, FloatArray] | None:
+        self.worn.track(self.operator.fingertips())
+        q = self.worn.q
+        if self.encoder_fault is not None:
+            q[1] = self.encoder_fault  # a corrupted reading, as a broken encoder would give
+        try:
+            self.master.set_encoders(q)
+        except (DataError, DeviceError) as exc:
+            self.fault = f"master encoders: {exc}"
+            return None
+        m = self.master.read()
+        return m.q, m.X
+
+    def step(
+        self,
+        q_int: FloatArray,
+        F_ext: FloatArray | None,
+        command: Callable[[float], object],
+        slave_state: Callable[[], tuple[float, float]],
+        render: bool = True,
+    ) -> None:
+        """One haptic period towards the intended posture ``q_int`` (20,).
+
+        ``render`` False: the position channel runs, the master renders zero force (a master
+        that has lost its slave).
+        """
+        F_op = self.F_felt if self.fault is None else self._zero
+        if F_ext is not None:
+            F_op = F_op + F_ext
+        self.operator.step(self.dt, q_int, F_op)
+        reading = None if self.fault is not None else self._read_master()
+        if reading is None:  # supervisor: zero force to the operator, the slave holds
+            self.F_felt[:] = 0.0
+            self.F_des[:] = 0.0
+            self.master.render(self._zero, self.master.read().q)
+            self.master.step()
+            return
+        q, X = reading
+        port = self.port
+        command(port.position(X))
+        tau_int, u_s = slave_state()
+        self.F_des[:] = port.force(tau_int, u_s) if render else 0.0
+        r = self.master.render(self.F_des, q)
+        self.master.step()
+        self.F_felt[:] = r.F_felt
+        np.subtract(X, self.X, out=self.X_dot)
+        self.X_dot /= self.dt
+        self.X[:] = X
+
+
 class TeleopSession:
     """A simulated operator wearing a master, driving the simulated SoftHand.
 
@@ -144,59 +252,42 @@ class TeleopSession:
                 f"haptic_decimation: expected an integer >= 1, got {haptic_decimation!r}"
             )
         self.haptic_decimation = int(haptic_decimation)
-        if calibration.basis.n_dims != 9:
-            raise DataError(
-                f"calibration: expected a 9-D fingertip basis (thumb, index, middle), got "
-                f"{calibration.basis.n_dims}-D; calibrate with `handsdvi calibrate`"
-            )
         self.dt = DT
-        self.operator = SimulatedOperator(profile)
-        self.master = make_master(master, DT * self.haptic_decimation)
-        self.worn = WornExoskeleton(self.master, self.operator)
-        self.rig = make_rig(obj, identified_model(), seed=seed, transport=transport)
-        self.port = SynergyPort(
-            calibration,
-            make_law(law, calibration, **(law_params or {})),
-            DT * self.haptic_decimation,
-            rate_limit,
+        self.side = MasterSide(
+            calibration, profile, law, master, law_params, rate_limit, DT * self.haptic_decimation
         )
+        self.operator, self.master, self.worn = self.side.operator, self.side.master, self.side.worn
+        self.port = self.side.port
+        self.rig = make_rig(obj, identified_model(), seed=seed, transport=transport)
         self.obj = obj
-        self.fault: str | None = None
-        self.encoder_fault: float | None = None
-        self._F_felt = np.zeros(9)
-        self._F_des = np.zeros(9)
-        self._X = np.zeros(9)
-        self._X_dot = np.zeros(9)
-        self._zero = np.zeros(9)
         self._tick = 0
         self.time = 0.0
 
+    @property
+    def fault(self) -> str | None:
+        """The latched master fault (None: healthy)."""
+        return self.side.fault
+
+    @property
+    def encoder_fault(self) -> float | None:
+        """A corrupted encoder value to inject (tests of the supervisor), or None."""
+        return self.side.encoder_fault
+
+    @encoder_fault.setter
+    def encoder_fault(self, value: float | None) -> None:
+        self.side.encoder_fault = value
+
     def settle(self, q: FloatArray) -> None:
         """Start with the operator at rest in posture ``q`` (20,) and the port at its closure."""
-        self.operator.reset(q)
-        self.worn.settle()
-        X = self.master.read().X
-        self.port.position(X)
-        self.port.reset(min(max(self.port.u_m, 0.0), 1.0))
-        self._X[:] = X
-        self._X_dot[:] = 0.0
+        self.side.settle(q)
 
     def reset_fault(self) -> None:
         """Clear a latched master fault (after the operator checked the device)."""
-        self.fault = None
+        self.side.fault = None
 
-    def _read_master(self) -> tuple[FloatArray, FloatArray] | None:
-        self.worn.track(self.operator.fingertips())
-        q = self.worn.q
-        if self.encoder_fault is not None:
-            q[1] = self.encoder_fault  # a corrupted reading, as a broken encoder would give
-        try:
-            self.master.set_encoders(q)
-        except (DataError, DeviceError) as exc:
-            self.fault = f"master encoders: {exc}"
-            return None
-        m = self.master.read()
-        return m.q, m.X
+    def _slave_state(self) -> tuple[float, float]:
+        slave = self.rig.slave
+        return self.rig.loop.tau_int, slave.measurement.q / slave.q_closed
 
     def step(
         self,
@@ -212,8 +303,9 @@ class TeleopSession:
         the step's values are written at index ``k``. ``F_ext`` (9,), operator frame, is an
         external push on the operator's fingertips (N), added to the rendered force.
         """
+        side = self.side
         if self._tick == 0:
-            self._haptic(q_int, F_ext)
+            side.step(q_int, F_ext, self.rig.slave.command, self._slave_state)
         self._tick = (self._tick + 1) % self.haptic_decimation
         slave, loop, port = self.rig.slave, self.rig.loop, self.port
         slave.step()  # the last valid command: the slave holds it while the master is faulty
@@ -226,37 +318,11 @@ class TeleopSession:
             rec.tau_int[k] = loop.tau_int
             rec.contact[k] = loop.contact.in_contact
             rec.residual[k] = self.worn.residual
-            rec.tip_pos[k] = self._X
-            rec.tip_vel[k] = self._X_dot
-            rec.tip_force[k] = self._F_felt
-            rec.tip_force_desired[k] = self._F_des
+            rec.tip_pos[k] = side.X
+            rec.tip_vel[k] = side.X_dot
+            rec.tip_force[k] = side.F_felt
+            rec.tip_force_desired[k] = side.F_des
         self.time += self.dt
-
-    def _haptic(self, q_int: FloatArray, F_ext: FloatArray | None) -> None:
-        """The haptic side of the bilateral step (one period of ``haptic_decimation`` ms)."""
-        dt = self.dt * self.haptic_decimation
-        F_op = self._F_felt if self.fault is None else self._zero
-        if F_ext is not None:
-            F_op = F_op + F_ext
-        self.operator.step(dt, q_int, F_op)
-        reading = None if self.fault is not None else self._read_master()
-        if reading is None:  # supervisor: zero force to the operator, the slave holds
-            self._F_felt[:] = 0.0
-            self._F_des[:] = 0.0
-            self.master.render(self._zero, self.master.read().q)
-            self.master.step()
-            return
-        q, X = reading
-        slave, port = self.rig.slave, self.port
-        slave.command(port.position(X))
-        u_s = slave.measurement.q / slave.q_closed
-        self._F_des[:] = port.force(self.rig.loop.tau_int, u_s)
-        r = self.master.render(self._F_des, q)
-        self.master.step()
-        self._F_felt[:] = r.F_felt
-        np.subtract(X, self._X, out=self._X_dot)
-        self._X_dot /= dt
-        self._X[:] = X
 
     @property
     def healthy(self) -> bool:

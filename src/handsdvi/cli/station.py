@@ -1,0 +1,167 @@
+"""``handsdvi station``: the master and the slave station as separate processes over Zenoh."""
+
+from __future__ import annotations
+
+import ipaddress
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from handsdvi.cli.output import print_json
+from handsdvi.errors import DataError
+
+app = typer.Typer(
+    help="Master (operator) and slave (hand) stations, one process each, over Zenoh.",
+    no_args_is_help=True,
+)
+
+_KEY = "handsdvi/{session}/{channel}"
+
+
+def _check_endpoint(endpoint: str, insecure: bool) -> str:
+    """``tcp/HOST:PORT`` on loopback, or anywhere with ``--insecure`` (TLS is not built yet)."""
+    try:
+        proto, rest = endpoint.split("/", 1)
+        host, port = rest.rsplit(":", 1)
+        int(port)
+    except ValueError:
+        raise DataError(
+            f"endpoint: expected tcp/HOST:PORT (e.g. tcp/127.0.0.1:7447), got {endpoint!r}"
+        ) from None
+    if proto not in ("tcp", "udp"):
+        raise DataError(f"endpoint: expected a tcp/ or udp/ endpoint, got {endpoint!r}")
+    try:
+        loopback = ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        loopback = host == "localhost"
+    if not loopback and not insecure:
+        raise DataError(
+            f"endpoint {endpoint!r} is not on loopback: outside 127.0.0.0/8 the stations need "
+            "TLS with mutual authentication, which this version does not provide yet; pass "
+            "--insecure to run unencrypted on a network you trust"
+        )
+    return endpoint
+
+
+def _summary(stats: Any, station: Any) -> dict[str, Any]:
+    loop = stats.as_json()
+    rep = station.report()
+    ch = rep["channel"]
+    return {
+        "steps": loop["steps"],
+        "rate_hz": loop["achieved_rate_hz"],
+        "deadline_miss_ratio": loop["deadline_miss_ratio"],
+        "latency_ms": {"p50": ch["latency_ms"]["p50"], "p99": ch["latency_ms"]["p99"]},
+        "loss_ratio": ch["loss_ratio"],
+        "safe_state_events": rep["safe_state_events"],
+        "received": ch["received"],
+        "rejected": rep["rejected"],
+        "loop": loop,
+    }
+
+
+def _sim_flag(sim: bool) -> None:
+    if not sim:
+        raise DataError("--sim: only simulated devices are available; pass --sim")
+
+
+@app.command("slave")
+def slave(
+    sim: Annotated[bool, typer.Option("--sim", help="The simulated SoftHand.")] = False,
+    listen: Annotated[str, typer.Option(help="Zenoh endpoint to listen on.")] = (
+        "tcp/127.0.0.1:7447"
+    ),
+    duration: Annotated[float, typer.Option(help="Run time (s).")] = 10.0,
+    session: Annotated[str, typer.Option(help="Session name (the key expressions).")] = "demo",
+    insecure: Annotated[
+        bool, typer.Option("--insecure", help="Allow a non-loopback endpoint without TLS.")
+    ] = False,
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
+) -> None:
+    """Run the hand's station: commands in, states out, watchdog 50 ms."""
+    _sim_flag(sim)
+    _check_endpoint(listen, insecure)
+    if not duration > 0:
+        raise DataError(f"--duration: expected a positive time (s), got {duration}")
+    from handsdvi.runtime.link import ZenohLink
+    from handsdvi.runtime.loop import FixedRateLoop
+    from handsdvi.runtime.stations import SlaveStation
+
+    loop = FixedRateLoop(1000.0)
+    link = ZenohLink(
+        _KEY.format(session=session, channel="state"),
+        _KEY.format(session=session, channel="command"),
+        listen=[listen],
+    )
+    try:
+        station = SlaveStation(link, loop.clock)
+        stats = loop.run(station.step, duration=duration)
+    finally:
+        link.close()
+    out = _summary(stats, station)
+    if json:
+        print_json(out)
+    else:
+        typer.echo(
+            f"slave: {out['steps']} steps at {out['rate_hz']:.0f} Hz, misses "
+            f"{100 * out['deadline_miss_ratio']:.2f} %, latency p99 {out['latency_ms']['p99']:.2f}"
+            f" ms, loss {100 * out['loss_ratio']:.2f} %, safe-state events "
+            f"{len(out['safe_state_events'])}"
+        )
+
+
+@app.command("master")
+def master(
+    sim: Annotated[bool, typer.Option("--sim", help="Simulated operator and HGlove.")] = False,
+    connect: Annotated[str, typer.Option(help="Zenoh endpoint of the slave.")] = (
+        "tcp/127.0.0.1:7447"
+    ),
+    duration: Annotated[float, typer.Option(help="Run time (s).")] = 10.0,
+    session: Annotated[str, typer.Option(help="Session name (the key expressions).")] = "demo",
+    operator: Annotated[
+        Path | None, typer.Option(help="Calibration file (default: calibrate now).")
+    ] = None,
+    law: Annotated[str, typer.Option(help="Force law: impedance or brygo.")] = "impedance",
+    insecure: Annotated[
+        bool, typer.Option("--insecure", help="Allow a non-loopback endpoint without TLS.")
+    ] = False,
+    json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
+) -> None:
+    """Run the operator's station: grasp and release repeatedly, render the slave's force."""
+    _sim_flag(sim)
+    _check_endpoint(connect, insecure)
+    if not duration > 0:
+        raise DataError(f"--duration: expected a positive time (s), got {duration}")
+    from handsdvi.cli.teleop import load_or_calibrate
+    from handsdvi.runtime.link import ZenohLink
+    from handsdvi.runtime.loop import FixedRateLoop
+    from handsdvi.runtime.stations import MasterStation
+    from handsdvi.sim.operator import Grasp, GraspIntent
+    from handsdvi.sim.teleop import MasterSide
+
+    cal, profile = load_or_calibrate(operator, "station", "hglove")
+    grasps = [Grasp(0.9), Grasp(0.6, precision=0.5)] * max(1, int(duration / 4.0) + 1)
+    intent = GraspIntent(profile, grasps)
+    side = MasterSide(cal, profile, law, "hglove")
+    side.settle(intent(0.0))
+    loop = FixedRateLoop(1000.0)
+    link = ZenohLink(
+        _KEY.format(session=session, channel="command"),
+        _KEY.format(session=session, channel="state"),
+        connect=[connect],
+    )
+    try:
+        station = MasterStation(link, loop.clock, side, intent)
+        stats = loop.run(station.step, duration=duration)
+    finally:
+        link.close()
+    out = _summary(stats, station)
+    if json:
+        print_json(out)
+    else:
+        typer.echo(
+            f"master: {out['steps']} steps at {out['rate_hz']:.0f} Hz, misses "
+            f"{100 * out['deadline_miss_ratio']:.2f} %, latency p99 {out['latency_ms']['p99']:.2f}"
+            f" ms, loss {100 * out['loss_ratio']:.2f} %"
+        )

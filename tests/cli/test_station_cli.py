@@ -1,0 +1,59 @@
+"""``handsdvi station``: two processes over Zenoh on loopback, and the endpoint rules."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("zenoh")
+
+
+def _cmd(*args: str) -> list[str]:
+    return [sys.executable, "-m", "handsdvi", "station", *args]
+
+
+def test_two_processes_and_a_killed_master() -> None:
+    ep = "tcp/127.0.0.1:17483"
+    slave = subprocess.Popen(
+        _cmd("slave", "--sim", "--listen", ep, "--duration", "6", "--session", "t1", "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(1.0)
+    master = subprocess.Popen(
+        _cmd("master", "--sim", "--connect", ep, "--duration", "30", "--session", "t1", "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(4.0)
+    master.kill()  # the operator's machine dies mid-session
+    out, err = slave.communicate(timeout=60)
+    master.communicate(timeout=10)
+    assert slave.returncode == 0, err
+    res = json.loads(out)
+    assert {"steps", "rate_hz", "deadline_miss_ratio", "latency_ms", "loss_ratio",
+            "safe_state_events"} <= res.keys()  # fmt: skip
+    assert res["received"] > 500  # the master's commands arrived
+    (ev,) = res["safe_state_events"]
+    assert "watchdog" in ev["reason"] and ev["reaction_ms"] <= 100.0
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (("slave", "--sim", "--listen", "tcp/10.1.2.3:7447"), "not on loopback"),
+        (("slave", "--sim", "--listen", "localhost"), "tcp/HOST:PORT"),
+        (("slave", "--listen", "tcp/127.0.0.1:7447"), "--sim"),
+        (("master", "--sim", "--connect", "tcp/192.168.0.9:7447"), "--insecure"),
+    ],
+)
+def test_refusals(args: tuple[str, ...], match: str) -> None:
+    r = subprocess.run(_cmd(*args), capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and match in r.stderr and not r.stdout
