@@ -32,6 +32,21 @@ def test_an_absolute_schedule_with_misses_counted() -> None:
     assert j["steps"] == 100 and j["overruns"] == 2 and j["dt_ms"]["p50"] == pytest.approx(1.0)
 
 
+def test_a_long_stall_drops_periods_instead_of_bursting() -> None:
+    clock = SimulatedClock()
+    starts: list[float] = []
+
+    def step(k: int, t: float) -> None:
+        starts.append(clock.now())
+        clock.advance(0.0102 if k == 5 else 0.0001)  # one stall of 10.2 periods
+
+    st = FixedRateLoop(1000.0, clock=clock).run(step, n_steps=40)
+    assert st.skipped == 9  # periods 6..14 dropped while step 5 ran to 15.2 ms; 15 ran late
+    assert st.steps + st.skipped == 40
+    assert np.all(np.diff(starts[7:]) == pytest.approx(1e-3))  # even spacing resumed
+    assert st.deadline_miss_ratio == pytest.approx((st.late_starts + 9) / 40)
+
+
 def test_stop_by_duration_or_by_the_step() -> None:
     clock = SimulatedClock()
     loop = FixedRateLoop(500.0, clock=clock)

@@ -12,7 +12,8 @@ same stations run on either:
   station talks to the peer it is given, nobody else's discovery reaches it).
 
 :class:`ChannelStats` measures a receiving channel from the messages' own headers: latency
-(receive time minus send time plus the clock offset, when known), loss (gaps in the sequence
+(arrival time, :meth:`receive_timed`, minus send time plus the clock offset, when known: the
+transport's latency, not the wait for the receiver's next period), loss (gaps in the sequence
 numbers), reordering and duplicates.
 """
 
@@ -21,6 +22,7 @@ from __future__ import annotations
 import heapq
 import json
 import threading
+import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -43,6 +45,10 @@ class Link(Protocol):
 
     def receive(self) -> list[bytes]:
         """The datagrams arrived since the last call, in arrival order (never blocks)."""
+        ...
+
+    def receive_timed(self) -> list[tuple[bytes, float]]:
+        """The same, each with its arrival time on the link's clock (s)."""
         ...
 
     def close(self) -> None:
@@ -107,11 +113,12 @@ class _Pipe:
             heapq.heappush(self.pending, (self.clock.now() + f.delay + jitter, self.n, d))
             self.n += 1
 
-    def take(self) -> list[bytes]:
+    def take(self) -> list[tuple[bytes, float]]:
         now = self.clock.now()
         out = []
         while self.pending and self.pending[0][0] <= now:
-            out.append(heapq.heappop(self.pending)[2])
+            t, _, d = heapq.heappop(self.pending)
+            out.append((d, t))
         return out
 
 
@@ -142,6 +149,10 @@ class InProcessLink:
 
     def receive(self) -> list[bytes]:
         """What has arrived by now on the link's clock."""
+        return [d for d, _ in self.receive_timed()]
+
+    def receive_timed(self) -> list[tuple[bytes, float]]:
+        """What has arrived, with the times it arrived (its delivery times)."""
         return [] if self.closed else self._in.take()
 
     def close(self) -> None:
@@ -190,7 +201,7 @@ class ZenohLink:
             conf.insert_json5("connect/endpoints", json.dumps(list(connect)))
         self.config = conf
         self._lock = threading.Lock()
-        self._inbox: deque[bytes] = deque()
+        self._inbox: deque[tuple[bytes, float]] = deque()
         self.session = (open_session or zenoh.open)(conf)
         try:
             self._pub = self.session.declare_publisher(key_out)
@@ -200,9 +211,10 @@ class ZenohLink:
             raise DataError(f"ZenohLink: key expressions {key_out!r}, {key_in!r}: {e}") from e
 
     def _on_sample(self, sample: Any) -> None:
+        t = time.perf_counter()  # arrival, on the stations' MonotonicClock
         data = sample.payload.to_bytes()
         with self._lock:
-            self._inbox.append(bytes(data))
+            self._inbox.append((bytes(data), t))
 
     def send(self, data: bytes) -> None:
         """Publish one datagram."""
@@ -210,6 +222,10 @@ class ZenohLink:
 
     def receive(self) -> list[bytes]:
         """What the subscriber has received since the last call."""
+        return [d for d, _ in self.receive_timed()]
+
+    def receive_timed(self) -> list[tuple[bytes, float]]:
+        """The same, with arrival times (``time.perf_counter``, taken in the callback)."""
         with self._lock:
             out = list(self._inbox)
             self._inbox.clear()

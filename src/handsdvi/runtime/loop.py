@@ -13,6 +13,8 @@ the next), the *slack* (how much of the period was left when the step returned; 
 overrun), overruns (a step that ended after its next deadline), late starts (a step started more
 than ``late_tolerance`` after its due time: a deadline miss), a histogram of the start
 lateness in fractions of ``T`` (bins ``[0, 0.1)``, ``[0.1, 0.5)``, ``[0.5, 1)``, ``[1, inf)``),
+skipped periods (a loop that fell more than ``max_behind`` periods behind drops the periods
+gone by instead of bursting through them: a controller wants its periods evenly spaced),
 and the process CPU time over the run.
 """
 
@@ -95,13 +97,15 @@ class LoopStats:
     slack: FloatArray = field(default_factory=lambda: np.zeros(0))
     overruns: int = 0
     late_starts: int = 0
+    skipped: int = 0
     lateness_hist: tuple[int, ...] = (0, 0, 0, 0)
     cpu_s: float = 0.0
 
     @property
     def deadline_miss_ratio(self) -> float:
-        """Late starts over steps."""
-        return self.late_starts / self.steps if self.steps else 0.0
+        """Late starts and skipped periods over all periods."""
+        n = self.steps + self.skipped
+        return (self.late_starts + self.skipped) / n if n else 0.0
 
     @property
     def achieved_rate_hz(self) -> float:
@@ -132,6 +136,7 @@ class LoopStats:
             "achieved_rate_hz": self.achieved_rate_hz,
             "deadline_miss_ratio": self.deadline_miss_ratio,
             "overruns": self.overruns,
+            "skipped": self.skipped,
             "dt_ms": pct(self.dt),
             "slack_ms": pct(self.slack),
             "lateness_hist": list(self.lateness_hist),
@@ -152,6 +157,9 @@ class FixedRateLoop:
         How long before a deadline the loop stops sleeping and polls (s).
     late_tolerance : float
         A start later than this fraction of the period after its due time is a deadline miss.
+    max_behind : int
+        A loop more than this many periods behind its schedule drops the periods already gone
+        (each a deadline miss, counted in ``skipped``) instead of running them in a burst.
 
     Raises
     ------
@@ -165,6 +173,7 @@ class FixedRateLoop:
         clock: Clock | None = None,
         spin: float = 2e-4,
         late_tolerance: float = 0.5,
+        max_behind: int = 3,
     ) -> None:
         self.rate_hz = check_float("rate_hz", rate_hz, positive=True)
         self.period = 1.0 / self.rate_hz
@@ -175,6 +184,9 @@ class FixedRateLoop:
                 f"spin: expected less than the period {self.period:.3g} s, got {self.spin}"
             )
         self.late_tolerance = check_float("late_tolerance", late_tolerance, positive=True)
+        if not (isinstance(max_behind, int) and max_behind >= 1):
+            raise DataError(f"max_behind: expected an integer >= 1, got {max_behind!r}")
+        self.max_behind = max_behind
 
     def run(
         self,
@@ -206,14 +218,14 @@ class FixedRateLoop:
         starts = np.empty(limit)
         slack = np.empty(limit)
         hist = [0, 0, 0, 0]
-        overruns = late = 0
+        overruns = late = skipped = 0
         cpu0 = time.process_time()
         t0 = clock.now()
-        k = 0
+        k = i = 0  # the period due next, the steps run
         while k < limit:
             due = t0 + k * T
             start = clock.now()
-            starts[k] = start
+            starts[i] = start
             lateness = (start - due) / T
             hist[min(3, int(np.searchsorted(LATENESS_BINS, lateness, side="right")) - 1)] += 1
             if lateness > self.late_tolerance:
@@ -221,12 +233,19 @@ class FixedRateLoop:
             done = step(k, due)
             end = clock.now()
             nxt = due + T
-            slack[k] = nxt - end
+            slack[i] = nxt - end
             if end > nxt:
                 overruns += 1
             k += 1
+            i += 1
             if done:
                 break
+            behind = (end - nxt) / T
+            if behind > self.max_behind:  # drop the periods already gone rather than burst
+                jump = min(int(behind), limit - k)
+                k += jump
+                skipped += jump
+                nxt = t0 + k * T
             # sleep, then spin to the next deadline (a late loop does not wait at all)
             rest = nxt - clock.now()
             if rest > self.spin:
@@ -237,12 +256,13 @@ class FixedRateLoop:
         t_end = clock.now()
         return LoopStats(
             rate_hz=self.rate_hz,
-            steps=k,
+            steps=i,
             duration=t_end - t0,
-            dt=np.diff(starts[:k]),
-            slack=slack[:k],
+            dt=np.diff(starts[:i]),
+            slack=slack[:i],
             overruns=overruns,
             late_starts=late,
+            skipped=skipped,
             lateness_hist=(hist[0], hist[1], hist[2], hist[3]),
             cpu_s=time.process_time() - cpu0,
         )

@@ -64,7 +64,7 @@ class _Station:
         """Decode what arrived; return the newest valid message of ``kind`` (or None)."""
         now = self.clock.now()
         newest = None
-        for data in self.link.receive():
+        for data, arrived in self.link.receive_timed():
             try:
                 m = decode(data)
             except MessageError as e:
@@ -75,7 +75,7 @@ class _Station:
                 continue
             if m.type is not kind:
                 continue
-            self.stats.update(m.seq, m.send_time, now)
+            self.stats.update(m.seq, m.send_time, arrived)
             if m.seq <= self._last_seq:  # older than what we act on, or a duplicate
                 continue
             self._last_seq = m.seq
