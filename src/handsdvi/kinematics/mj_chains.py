@@ -76,6 +76,14 @@ class MjChains:
         out[:] = d.site_xpos
         return out
 
+    def tips_list(self, q: FloatArray) -> list[list[float]]:
+        """Tip positions as nested lists (for plain-Python arithmetic downstream)."""
+        d = self._data
+        d.qpos[:] = q
+        self._mj.mj_kinematics(self.model, d)
+        out: list[list[float]] = d.site_xpos.tolist()
+        return out
+
     def tips_and_jacobian(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Tips (m, 3) and the stacked position Jacobian (3m, n); owned buffers, reused."""
         mj, d = self._mj, self._data

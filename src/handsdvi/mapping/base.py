@@ -157,6 +157,14 @@ class HandPair:
         np.take(q_h, self._take, out=self._q_sel)
         return self._fast.tips(self._q_sel)
 
+    def human_tips_list(self, q_h: FloatArray) -> list[list[float]]:
+        """:meth:`human_tips` as nested lists."""
+        if self._fast is None:
+            out: list[list[float]] = self.human_tips(q_h).tolist()
+            return out
+        np.take(q_h, self._take, out=self._q_sel)
+        return self._fast.tips_list(self._q_sel)
+
     def to_robot(self, X_h: FloatArray) -> FloatArray:
         """Human fingertip points (..., 3) carried into the robot's palm frame and scale."""
         return np.asarray(X_h @ self._sRt + self._shift)

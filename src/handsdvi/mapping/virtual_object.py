@@ -63,41 +63,50 @@ def _sphere_motion(
     """The sphere through ``P0`` (m fingertips) and its motion ``w = A^+ (P1 - P0)``.
 
     Returns the centre, the radius, ``do``, ``dtheta`` and ``dr`` (module docstring, closed
-    form); plain Python arithmetic, faster than numpy calls on m <= 5 points.
+    form); plain Python arithmetic in two passes, faster than numpy calls on m <= 5 points.
     """
     m = len(P0)
-    o = [sum(p[j] for p in P0) / m for j in range(3)]
-    d = [(p[0] - o[0], p[1] - o[1], p[2] - o[2]) for p in P0]
-    e = [(q[0] - p[0], q[1] - p[1], q[2] - p[2]) for p, q in zip(P0, P1, strict=True)]
-    r = max(sum(math.sqrt(x * x + y * y + z * z) for x, y, z in d) / m, 1e-6)
-    do = [sum(v[j] for v in e) / m for j in range(3)]
-    # I = sum(|d|^2 I - d d^T), tau = sum d x e
-    sxx = sum(x * x for x, _, _ in d)
-    syy = sum(y * y for _, y, _ in d)
-    szz = sum(z * z for _, _, z in d)
-    sxy = sum(x * y for x, y, _ in d)
-    sxz = sum(x * z for x, _, z in d)
-    syz = sum(y * z for _, y, z in d)
+    ox = oy = oz = 0.0
+    for x, y, z in P0:
+        ox += x
+        oy += y
+        oz += z
+    ox, oy, oz = ox / m, oy / m, oz / m
+    rs = ex_s = ey_s = ez_s = 0.0
+    sxx = syy = szz = sxy = sxz = syz = 0.0
+    tx = ty = tz = de = 0.0
+    for (x0, y0, z0), (x1, y1, z1) in zip(P0, P1, strict=True):
+        x, y, z = x0 - ox, y0 - oy, z0 - oz
+        ex, ey, ez = x1 - x0, y1 - y0, z1 - z0
+        rs += math.sqrt(x * x + y * y + z * z)
+        ex_s += ex
+        ey_s += ey
+        ez_s += ez
+        sxx += x * x
+        syy += y * y
+        szz += z * z
+        sxy += x * y
+        sxz += x * z
+        syz += y * z
+        tx += y * ez - z * ey  # sum d x e
+        ty += z * ex - x * ez
+        tz += x * ey - y * ex
+        de += x * ex + y * ey + z * ez
+    r = max(rs / m, 1e-6)
+    # I = sum(|d|^2 I - d d^T) (damped for two fingers), solved by its adjugate
     a11, a22, a33 = syy + szz + 1e-10, sxx + szz + 1e-10, sxx + syy + 1e-10
     a12, a13, a23 = -sxy, -sxz, -syz
-    t = [
-        sum(y * ez - z * ey for (_, y, z), (_, ey, ez) in zip(d, e, strict=True)),
-        sum(z * ex - x * ez for (x, _, z), (ex, _, ez) in zip(d, e, strict=True)),
-        sum(x * ey - y * ex for (x, y, _), (ex, ey, _) in zip(d, e, strict=True)),
-    ]
-    # symmetric 3 x 3 solve by the adjugate
     c11, c12, c13 = a22 * a33 - a23 * a23, a13 * a23 - a12 * a33, a12 * a23 - a13 * a22
     c22, c23, c33 = a11 * a33 - a13 * a13, a12 * a13 - a11 * a23, a11 * a22 - a12 * a12
     det = a11 * c11 + a12 * c12 + a13 * c13
     dth = [
-        (c11 * t[0] + c12 * t[1] + c13 * t[2]) / det,
-        (c12 * t[0] + c22 * t[1] + c23 * t[2]) / det,
-        (c13 * t[0] + c23 * t[1] + c33 * t[2]) / det,
+        (c11 * tx + c12 * ty + c13 * tz) / det,
+        (c12 * tx + c22 * ty + c23 * tz) / det,
+        (c13 * tx + c23 * ty + c33 * tz) / det,
     ]
     s2 = sxx + syy + szz
-    dr = r * sum(x * ex + y * ey + z * ez for (x, y, z), (ex, ey, ez) in zip(d, e, strict=True))
-    dr = dr / s2 if s2 > 0 else 0.0
-    return o, r, do, dth, dr
+    dr = r * de / s2 if s2 > 0 else 0.0
+    return [ox, oy, oz], r, [ex_s / m, ey_s / m, ez_s / m], dth, dr
 
 
 class VirtualSphereMapping(HandMapping):
@@ -118,38 +127,49 @@ class VirtualSphereMapping(HandMapping):
         super().__init__(pair)
         self._lam2 = float(damping) ** 2
         self.max_step = float(max_step)
-        m = len(pair.robot.human_fingers)
         self._R = pair.R.tolist()
-        self._dx = np.empty(3 * m)
         self.reset()
 
     def reset(self) -> None:
         """Restart both hands at their open postures."""
         self._q = self.pair.q_robot_open.copy()
         self._qh = self.pair.q_human_open.copy()
-        self._Ph = self.pair.human_tips(self._qh)
+        self._Ph = self.pair.human_tips_list(self._qh)
 
-    def _substep(self, q_h: FloatArray, P_h: FloatArray) -> None:
+    def _substep(self, q_h: FloatArray, P_h: list[list[float]]) -> None:
         robot = self.robot
-        _, r_h, do, dth, dr = _sphere_motion(self._Ph.tolist(), P_h.tolist())
+        _, r_h, do, dth, dr = _sphere_motion(self._Ph, P_h)
         P_r, J_r = tips_and_jacobian(robot, self._q)
         rows = P_r.tolist()
         m = len(rows)
-        ox = sum(p[0] for p in rows) / m
-        oy = sum(p[1] for p in rows) / m
-        oz = sum(p[2] for p in rows) / m
+        ox = oy = oz = 0.0
+        for x, y, z in rows:
+            ox += x
+            oy += y
+            oz += z
+        ox, oy, oz = ox / m, oy / m, oz / m
         d_r = [(x - ox, y - oy, z - oz) for x, y, z in rows]
-        r_r = max(sum(math.sqrt(x * x + y * y + z * z) for x, y, z in d_r) / m, 1e-6)
+        rs = 0.0
+        for x, y, z in d_r:
+            rs += math.sqrt(x * x + y * y + z * z)
+        r_r = max(rs / m, 1e-6)
         k = r_r / r_h
-        R = self._R
-        v = [k * (R[i][0] * do[0] + R[i][1] * do[1] + R[i][2] * do[2]) for i in range(3)]
-        wx, wy, wz = (R[i][0] * dth[0] + R[i][1] * dth[1] + R[i][2] * dth[2] for i in range(3))
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._R
+        vx = k * (r00 * do[0] + r01 * do[1] + r02 * do[2])
+        vy = k * (r10 * do[0] + r11 * do[1] + r12 * do[2])
+        vz = k * (r20 * do[0] + r21 * do[1] + r22 * do[2])
+        wx = r00 * dth[0] + r01 * dth[1] + r02 * dth[2]
+        wy = r10 * dth[0] + r11 * dth[1] + r12 * dth[2]
+        wz = r20 * dth[0] + r21 * dth[1] + r22 * dth[2]
         g = k * dr / r_r
-        dx = self._dx
-        for i, (x, y, z) in enumerate(d_r):  # v + w x d + g d
-            dx[3 * i] = v[0] + wy * z - wz * y + g * x
-            dx[3 * i + 1] = v[1] + wz * x - wx * z + g * y
-            dx[3 * i + 2] = v[2] + wx * y - wy * x + g * z
+        dx_list: list[float] = []
+        for x, y, z in d_r:  # v + w x d + g d
+            dx_list += (
+                vx + wy * z - wz * y + g * x,
+                vy + wz * x - wx * z + g * y,
+                vz + wx * y - wy * x + g * z,
+            )
+        dx = np.array(dx_list)
         M = J_r @ J_r.T
         M.reshape(-1)[:: M.shape[0] + 1] += self._lam2
         self._q += J_r.T @ spd_solve(M, dx)
@@ -160,13 +180,11 @@ class VirtualSphereMapping(HandMapping):
     def map(self, q_h: FloatArray, out: FloatArray | None = None) -> FloatArray:
         """Integrate the sphere's motion from the last human posture to ``q_h``."""
         pair = self.pair
-        P_h = pair.human_tips(q_h)
-        travel = math.sqrt(
-            max(
-                (a - b) ** 2 + (c - e) ** 2 + (f - g) ** 2
-                for (a, c, f), (b, e, g) in zip(P_h.tolist(), self._Ph.tolist(), strict=True)
-            )
-        )
+        P_h = pair.human_tips_list(q_h)
+        travel2 = 0.0
+        for (a, c, f), (b, e, g) in zip(P_h, self._Ph, strict=True):
+            travel2 = max(travel2, (a - b) ** 2 + (c - e) ** 2 + (f - g) ** 2)
+        travel = math.sqrt(travel2)
         n = max(1, math.ceil(travel / self.max_step))
         if n == 1:
             self._substep(q_h, P_h)
@@ -174,7 +192,7 @@ class VirtualSphereMapping(HandMapping):
             q0 = self._qh.copy()
             for i in range(1, n + 1):
                 q_i = q0 + (q_h - q0) * (i / n)
-                self._substep(q_i, P_h if i == n else pair.human_tips(q_i))
+                self._substep(q_i, P_h if i == n else pair.human_tips_list(q_i))
         if out is None:
             return np.array(self._q)
         out[:] = self._q
