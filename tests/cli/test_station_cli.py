@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -17,17 +18,37 @@ def _cmd(*args: str) -> list[str]:
     return [sys.executable, "-m", "handsdvi", "station", *args]
 
 
-def test_two_processes_and_a_killed_master() -> None:
+def test_two_processes_and_a_killed_master(tmp_path: Path) -> None:
+    from handsdvi.sim.operator import profile_for_user
+    from handsdvi.sim.operator_calibration import calibrate_operator
+    from handsdvi.synergy.calibration import save_calibration
+
+    cal_file = tmp_path / "station.calibration.npz"  # made here: the master starts at once
+    save_calibration(
+        calibrate_operator(profile_for_user("station"), "simplified", "hglove"), cal_file
+    )
     ep = "tcp/127.0.0.1:17483"
     slave = subprocess.Popen(
-        _cmd("slave", "--sim", "--listen", ep, "--duration", "6", "--session", "t1", "--json"),
+        _cmd("slave", "--sim", "--listen", ep, "--duration", "10", "--session", "t1", "--json"),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
     time.sleep(1.0)
     master = subprocess.Popen(
-        _cmd("master", "--sim", "--connect", ep, "--duration", "30", "--session", "t1", "--json"),
+        _cmd(
+            "master",
+            "--sim",
+            "--connect",
+            ep,
+            "--duration",
+            "30",
+            "--session",
+            "t1",
+            "--operator",
+            str(cal_file),
+            "--json",
+        ),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -47,6 +47,16 @@ def test_plan_grasp_candidates_clear_the_open_hand() -> None:
     assert np.all(gap > obj.half_width)
 
 
+def test_plans_for_an_object_on_a_table_keep_the_hand_above_it() -> None:
+    hand = open_hand("three-finger")
+    obj = resolve_objects("sphere-6")[0]
+    cmd = _Command(hand, "joint", precision=False, n=21)
+    cloud = HandCloud(hand, cmd.A)
+    for p in plan_grasp(hand, cmd, obj, support=obj.half_height)[:5]:
+        z = (cloud.points - p.center) @ p.R[2] - cloud.thickness
+        assert z.min() >= -obj.half_height
+
+
 def _check(res: dict[str, object], n: int) -> None:
     results = res["results"]
     assert isinstance(results, list) and len(results) == n

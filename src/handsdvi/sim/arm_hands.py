@@ -8,10 +8,10 @@ built-in) into the :class:`~handsdvi.sim.arm_model.ArmHand` that
   power closing motion mapped onto the hand by ``mapping``; closure 0 and 1 of the arm's
   command are its first and last postures;
 * how the hand meets an object comes from the suite's planner (:func:`plan_grasp`) for a
-  sphere of ``plan_radius``: its world-down direction becomes the flange's ``z`` (out of the
-  flange, towards the object), its opposition axis (thumb to fingers) the flange's ``y`` (the
-  axis the arm demo turns along the box's long side), and the planned object centre the tool
-  centre point;
+  sphere of ``plan_radius`` (with ``on_table``, resting on the table: no finger below it):
+  its world-down direction becomes the flange's ``z`` (out of the flange, towards the
+  object), its opposition axis (thumb to fingers) the flange's ``y`` (the axis the arm demo
+  turns along the box's long side), and the planned object centre the tool centre point;
 * ``max_width`` is the open hand's opposition width less 1 cm;
 * the servo gains are stiffened as in the grasp suite (``gain_scale``), the hand's own scenery
   (floors) dropped, and the hand wrapped in one root body ``handsdvi_wrist`` that carries the
@@ -41,6 +41,7 @@ def imported_arm_hand(
     mapping: str = "joint",
     plan_radius: float = 0.03,
     gain_scale: float = 3.0,
+    on_table: bool = False,
 ) -> ArmHand:
     """The arm's view of an imported hand (module docstring).
 
@@ -53,6 +54,9 @@ def imported_arm_hand(
         Radius of the sphere the grasp is planned for (m).
     gain_scale : float
         Servo bandwidth multiplier (as :class:`~handsdvi.sim.grasp_suite.SuiteParams`).
+    on_table : bool
+        Plan for an object resting on a table (no finger below its bottom). Measured on the
+        arm demo, 5 objects: Allegro 4/5 with it (2/3 without), Barrett 1/5 (5/5 without).
 
     Raises
     ------
@@ -61,7 +65,8 @@ def imported_arm_hand(
     """
     mj = require_mujoco()
     cmd = _Command(hand, mapping, precision=False)
-    plan = plan_grasp(hand, cmd, SuiteObject("plan", "sphere", (plan_radius,), 0.1))[0]
+    obj = SuiteObject("plan", "sphere", (plan_radius,), 0.1)
+    plan = plan_grasp(hand, cmd, obj, support=plan_radius if on_table else None)[0]
     o = plan.R.T @ np.array([1.0, 0.0, 0.0])  # the opposition axis, root frame
     n = plan.R.T @ np.array([0.0, 0.0, -1.0])  # world down at the grasp, root frame
     Q = np.vstack([np.cross(o, n), o, n])  # flange from root

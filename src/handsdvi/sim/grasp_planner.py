@@ -30,6 +30,7 @@ _OPEN_CLEARANCE = 0.005  # m: the open hand's least clearance from a planned obj
 _PATH_CHECKS = 6  # poses checked along the descent of a candidate
 _REFINE_CANDIDATES = 20  # planner candidates re-ranked with MuJoCo's geometry
 _REFINE_STRIDE = 5  # closure samples (of 101) between two geometry checks
+_SUPPORT_MARGIN = 0.004  # m: the hand's least clearance above a supporting plane
 
 
 class NoPlacementError(ModelError):
@@ -112,13 +113,18 @@ class HandCloud:
             self.points[i] = d.geom_xpos[G] + np.einsum("kij,kj->ki", Rg, L)
 
 
-def plan_grasp(hand: Any, cmd: Any, obj: Any, max_plans: int = 40) -> list[GraspPlan]:
+def plan_grasp(
+    hand: Any, cmd: Any, obj: Any, max_plans: int = 40, support: float | None = None
+) -> list[GraspPlan]:
     """Candidate grasps of ``obj`` for the closing motion ``cmd``, best first (see the suite).
+
+    ``support``: the object rests on a horizontal plane this far below its centre (m; None:
+    presented in the air); placements whose hand would reach below it are dropped.
 
     Raises
     ------
     ModelError
-        No placement where two finger groups close on the object.
+        No placement where two finger groups close on the object (or none above its support).
     """
     step = max(1, (len(cmd.c) - 1) // 50)
     idx = np.arange(0, len(cmd.c), step)
@@ -180,8 +186,10 @@ def plan_grasp(hand: Any, cmd: Any, obj: Any, max_plans: int = 40) -> list[Grasp
     if float(np.linalg.norm(o0)) < 1e-9:
         o0 = np.array([1.0, 0.0, 0.0])
     W = np.column_stack([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
-    plans = []
-    for key, p in found[:max_plans]:
+    plans: list[GraspPlan] = []
+    for key, p in found:
+        if len(plans) >= max_plans:
+            break
         # the opposition axis along world x exactly (a gripper's jaw faces stay vertical);
         # world down: from the open hand towards the object, across that axis
         o = o0 / max(float(np.linalg.norm(o0)), 1e-12)
@@ -191,7 +199,17 @@ def plan_grasp(hand: Any, cmd: Any, obj: Any, max_plans: int = 40) -> list[Grasp
             n = np.cross(o, [1.0, 0.0, 0.0] if abs(o[0]) < 0.9 else [0.0, 1.0, 0.0])
         n = n / float(np.linalg.norm(n))
         H = np.column_stack([o, np.cross(n, o), n])
-        plans.append(GraspPlan(W @ H.T, p, -key[3], key[1], -key[2]))
+        R = W @ H.T
+        if support is not None:  # the object rests on a plane ``support`` below its centre
+            z = (Y - p) @ R[2] - t  # every hand point's lowest extent, world z from the centre
+            if float(z.min()) < -support + _SUPPORT_MARGIN:
+                continue
+        plans.append(GraspPlan(R, p, -key[3], key[1], -key[2]))
+    if not plans:
+        raise NoPlacementError(
+            f"grasp suite: every placement of {getattr(obj, 'name', 'the object')} for hand "
+            f"{hand.name!r} reaches below the object's support"
+        )
     return plans
 
 
