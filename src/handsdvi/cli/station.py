@@ -61,9 +61,46 @@ def _summary(stats: Any, station: Any) -> dict[str, Any]:
     }
 
 
-def _sim_flag(sim: bool) -> None:
+def _check(sim: bool, endpoint: str, insecure: bool, duration: float) -> None:
+    """The options both stations share."""
     if not sim:
         raise DataError("--sim: only simulated devices are available; pass --sim")
+    _check_endpoint(endpoint, insecure)
+    if not duration > 0:
+        raise DataError(f"--duration: expected a positive time (s), got {duration}")
+
+
+def _serve(role: str, session: str, endpoint: str, make: Any, duration: float, json: bool) -> None:
+    """Run ``role``'s station over Zenoh at 1 kHz for ``duration`` s; report at exit.
+
+    The slave listens on ``endpoint``, the master connects to it; ``make(link, clock)`` builds
+    the station.
+    """
+    from handsdvi.runtime.link import ZenohLink
+    from handsdvi.runtime.loop import FixedRateLoop
+
+    out_ch, in_ch = ("state", "command") if role == "slave" else ("command", "state")
+    loop = FixedRateLoop(1000.0)
+    keys = _KEY.format(session=session, channel=out_ch), _KEY.format(session=session, channel=in_ch)
+    if role == "slave":
+        link = ZenohLink(*keys, listen=[endpoint])
+    else:
+        link = ZenohLink(*keys, connect=[endpoint])
+    try:
+        station = make(link, loop.clock)
+        stats = loop.run(station.step, duration=duration)
+    finally:
+        link.close()
+    out = _summary(stats, station)
+    if json:
+        print_json(out)
+        return
+    typer.echo(
+        f"{role}: {out['steps']} steps at {out['rate_hz']:.0f} Hz, misses "
+        f"{100 * out['deadline_miss_ratio']:.2f} %, latency p99 {out['latency_ms']['p99']:.2f}"
+        f" ms, loss {100 * out['loss_ratio']:.2f} %, safe-state events "
+        f"{len(out['safe_state_events'])}"
+    )
 
 
 @app.command("slave")
@@ -80,35 +117,10 @@ def slave(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
     """Run the hand's station: commands in, states out, watchdog 50 ms."""
-    _sim_flag(sim)
-    _check_endpoint(listen, insecure)
-    if not duration > 0:
-        raise DataError(f"--duration: expected a positive time (s), got {duration}")
-    from handsdvi.runtime.link import ZenohLink
-    from handsdvi.runtime.loop import FixedRateLoop
+    _check(sim, listen, insecure, duration)
     from handsdvi.runtime.stations import SlaveStation
 
-    loop = FixedRateLoop(1000.0)
-    link = ZenohLink(
-        _KEY.format(session=session, channel="state"),
-        _KEY.format(session=session, channel="command"),
-        listen=[listen],
-    )
-    try:
-        station = SlaveStation(link, loop.clock)
-        stats = loop.run(station.step, duration=duration)
-    finally:
-        link.close()
-    out = _summary(stats, station)
-    if json:
-        print_json(out)
-    else:
-        typer.echo(
-            f"slave: {out['steps']} steps at {out['rate_hz']:.0f} Hz, misses "
-            f"{100 * out['deadline_miss_ratio']:.2f} %, latency p99 {out['latency_ms']['p99']:.2f}"
-            f" ms, loss {100 * out['loss_ratio']:.2f} %, safe-state events "
-            f"{len(out['safe_state_events'])}"
-        )
+    _serve("slave", session, listen, SlaveStation, duration, json)
 
 
 @app.command("master")
@@ -129,13 +141,8 @@ def master(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
     """Run the operator's station: grasp and release repeatedly, render the slave's force."""
-    _sim_flag(sim)
-    _check_endpoint(connect, insecure)
-    if not duration > 0:
-        raise DataError(f"--duration: expected a positive time (s), got {duration}")
+    _check(sim, connect, insecure, duration)
     from handsdvi.cli.teleop import load_or_calibrate
-    from handsdvi.runtime.link import ZenohLink
-    from handsdvi.runtime.loop import FixedRateLoop
     from handsdvi.runtime.stations import MasterStation
     from handsdvi.sim.operator import Grasp, GraspIntent
     from handsdvi.sim.teleop import MasterSide
@@ -145,23 +152,8 @@ def master(
     intent = GraspIntent(profile, grasps)
     side = MasterSide(cal, profile, law, "hglove")
     side.settle(intent(0.0))
-    loop = FixedRateLoop(1000.0)
-    link = ZenohLink(
-        _KEY.format(session=session, channel="command"),
-        _KEY.format(session=session, channel="state"),
-        connect=[connect],
-    )
-    try:
-        station = MasterStation(link, loop.clock, side, intent)
-        stats = loop.run(station.step, duration=duration)
-    finally:
-        link.close()
-    out = _summary(stats, station)
-    if json:
-        print_json(out)
-    else:
-        typer.echo(
-            f"master: {out['steps']} steps at {out['rate_hz']:.0f} Hz, misses "
-            f"{100 * out['deadline_miss_ratio']:.2f} %, latency p99 {out['latency_ms']['p99']:.2f}"
-            f" ms, loss {100 * out['loss_ratio']:.2f} %"
-        )
+
+    def make(link: Any, clock: Any) -> MasterStation:
+        return MasterStation(link, clock, side, intent)
+
+    _serve("master", session, connect, make, duration, json)

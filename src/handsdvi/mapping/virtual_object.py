@@ -57,6 +57,24 @@ def sphere_matrix(P: FloatArray) -> tuple[FloatArray, float, FloatArray]:
     return o, r, A.reshape(3 * m, 7)
 
 
+def _offsets_and_radius(
+    P: list[list[float]],
+) -> tuple[list[float], list[tuple[float, float, float]], float]:
+    """The points' centroid, their offsets from it and their mean distance from it."""
+    m = len(P)
+    ox = oy = oz = 0.0
+    for x, y, z in P:
+        ox += x
+        oy += y
+        oz += z
+    ox, oy, oz = ox / m, oy / m, oz / m
+    d = [(x - ox, y - oy, z - oz) for x, y, z in P]
+    rs = 0.0
+    for x, y, z in d:
+        rs += math.sqrt(x * x + y * y + z * z)
+    return [ox, oy, oz], d, max(rs / m, 1e-6)
+
+
 def _sphere_motion(
     P0: list[list[float]], P1: list[list[float]]
 ) -> tuple[list[float], float, list[float], list[float], float]:
@@ -66,19 +84,12 @@ def _sphere_motion(
     form); plain Python arithmetic in two passes, faster than numpy calls on m <= 5 points.
     """
     m = len(P0)
-    ox = oy = oz = 0.0
-    for x, y, z in P0:
-        ox += x
-        oy += y
-        oz += z
-    ox, oy, oz = ox / m, oy / m, oz / m
-    rs = ex_s = ey_s = ez_s = 0.0
+    o, d, r = _offsets_and_radius(P0)
+    ex_s = ey_s = ez_s = 0.0
     sxx = syy = szz = sxy = sxz = syz = 0.0
     tx = ty = tz = de = 0.0
-    for (x0, y0, z0), (x1, y1, z1) in zip(P0, P1, strict=True):
-        x, y, z = x0 - ox, y0 - oy, z0 - oz
+    for (x, y, z), (x0, y0, z0), (x1, y1, z1) in zip(d, P0, P1, strict=True):
         ex, ey, ez = x1 - x0, y1 - y0, z1 - z0
-        rs += math.sqrt(x * x + y * y + z * z)
         ex_s += ex
         ey_s += ey
         ez_s += ez
@@ -92,7 +103,6 @@ def _sphere_motion(
         ty += z * ex - x * ez
         tz += x * ey - y * ex
         de += x * ex + y * ey + z * ez
-    r = max(rs / m, 1e-6)
     # I = sum(|d|^2 I - d d^T) (damped for two fingers), solved by its adjugate
     a11, a22, a33 = syy + szz + 1e-10, sxx + szz + 1e-10, sxx + syy + 1e-10
     a12, a13, a23 = -sxy, -sxz, -syz
@@ -106,7 +116,7 @@ def _sphere_motion(
     ]
     s2 = sxx + syy + szz
     dr = r * de / s2 if s2 > 0 else 0.0
-    return [ox, oy, oz], r, [ex_s / m, ey_s / m, ez_s / m], dth, dr
+    return o, r, [ex_s / m, ey_s / m, ez_s / m], dth, dr
 
 
 class VirtualSphereMapping(HandMapping):
@@ -140,19 +150,7 @@ class VirtualSphereMapping(HandMapping):
         robot = self.robot
         _, r_h, do, dth, dr = _sphere_motion(self._Ph, P_h)
         P_r, J_r = tips_and_jacobian(robot, self._q)
-        rows = P_r.tolist()
-        m = len(rows)
-        ox = oy = oz = 0.0
-        for x, y, z in rows:
-            ox += x
-            oy += y
-            oz += z
-        ox, oy, oz = ox / m, oy / m, oz / m
-        d_r = [(x - ox, y - oy, z - oz) for x, y, z in rows]
-        rs = 0.0
-        for x, y, z in d_r:
-            rs += math.sqrt(x * x + y * y + z * z)
-        r_r = max(rs / m, 1e-6)
+        _, d_r, r_r = _offsets_and_radius(P_r.tolist())
         k = r_r / r_h
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._R
         vx = k * (r00 * do[0] + r01 * do[1] + r02 * do[2])

@@ -10,6 +10,7 @@ closures, (N,)); an *object* anything with ``half_width`` (m).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -75,19 +76,7 @@ class HandCloud:
         model = hand.model
         d = mj.MjData(model)
         coll = np.flatnonzero((model.geom_contype != 0) | (model.geom_conaffinity != 0))
-        tip_bodies = [model.body(b).id for b in hand.fingertip_bodies]
-        parent = model.body_parentid
-
-        palm = model.body(hand.palm_body).id
-
-        def finger_of(body: int) -> int:
-            for f, tb in enumerate(tip_bodies):
-                b = tb
-                while b > 0 and b != palm:
-                    if b == body:
-                        return f
-                    b = int(parent[b])
-            return -1
+        finger_of = _finger_labeller(model, hand, "")
 
         local, thick, label, gid = [], [], [], []
         for g in coll:
@@ -300,11 +289,14 @@ def rank_plans(
     return [kp[1] for kp in ranked] or [plans[0]]
 
 
-def _hand_geom_labels(model: Any, h: Any) -> tuple[list[int], list[int]]:
-    """The scene's colliding hand geoms and their finger labels (-1: the palm)."""
+def _finger_labeller(model: Any, hand: Any, prefix: str) -> Callable[[int], int]:
+    """``body id -> finger label`` for ``hand``'s bodies named ``prefix + name`` in ``model``.
+
+    The label is the finger whose fingertip body descends from the body (-1: the palm or above).
+    """
     parent = model.body_parentid
-    palm = model.body(HAND_PREFIX + h.palm_body).id
-    tips = [model.body(HAND_PREFIX + b).id for b in h.fingertip_bodies]
+    palm = model.body(prefix + hand.palm_body).id
+    tips = [model.body(prefix + b).id for b in hand.fingertip_bodies]
 
     def finger_of(body: int) -> int:
         for f, tb in enumerate(tips):
@@ -314,6 +306,13 @@ def _hand_geom_labels(model: Any, h: Any) -> tuple[list[int], list[int]]:
                     return f
                 b = int(parent[b])
         return -1
+
+    return finger_of
+
+
+def _hand_geom_labels(model: Any, h: Any) -> tuple[list[int], list[int]]:
+    """The scene's colliding hand geoms and their finger labels (-1: the palm)."""
+    finger_of = _finger_labeller(model, h, HAND_PREFIX)
 
     geoms, labels = [], []
     for g in range(model.ngeom):
