@@ -1,8 +1,8 @@
 """The grasp suite: the same human grasp commands drive any imported hand to grasp and lift.
 
-Issue 6, item 4. One human command, the built-in generator's closing motion of the paradigmatic
-hand (:class:`~handsdvi.sim.operator.GraspIntent` towards :data:`~handsdvi.sim.operator.Q_POWER`,
-or :data:`~handsdvi.sim.operator.Q_PRECISION` for small objects), is carried onto a robot hand by
+Issue 6, item 4. One human command, the closing motion of the paradigmatic hand spanned by the
+grasp primitives (:func:`~handsdvi.kinematics.grasp_postures.primitive_posture` towards
+``Q_POWER``, or ``Q_PRECISION`` for small objects), is carried onto a robot hand by
 a mapping (:func:`~handsdvi.mapping.make_mapping` on the hand in actuation coordinates,
 :class:`~handsdvi.mapping.ActuatedHand`) and the robot grasps, lifts 10 cm and holds 3 s each
 object of a set, in MuJoCo, with real contact physics.
@@ -100,7 +100,6 @@ from handsdvi.sim.grasp_planner import (
     plan_grasp,
     rank_plans,
 )
-from handsdvi.sim.operator import Grasp, GraspIntent, OperatorProfile
 from handsdvi.sim.profiles import minimum_jerk
 
 __all__ = [
@@ -362,14 +361,14 @@ class _Command:
         preshape: float = -0.5,
         squeeze: float = 1.4,
     ) -> None:
+        from handsdvi.kinematics.grasp_postures import primitive_posture
         from handsdvi.kinematics.paradigmatic import ParadigmaticHand
         from handsdvi.mapping import ActuatedHand, HandPair, make_mapping
 
         robot = ActuatedHand(hand)
         pair = HandPair(robot)
         mp = make_mapping(mapping, pair)
-        intent = GraspIntent(OperatorProfile("suite", style_deg=0.0, repeat_deg=0.0), [Grasp(1.0)])
-        grasp = Grasp(1.0, precision=1.0 if precision else 0.0)
+        p = 1.0 if precision else 0.0
         lim = ParadigmaticHand().limits
         self.c = np.linspace(0.0, 1.0, n)
         mp.reset()
@@ -377,7 +376,7 @@ class _Command:
         err2 = 0.0
         for i, c in enumerate(self.c):
             closure = preshape + float(c) * (squeeze - preshape)
-            q_h = np.clip(intent.posture(grasp, closure), lim[:, 0], lim[:, 1])
+            q_h = np.clip(primitive_posture(closure, p), lim[:, 0], lim[:, 1])
             # a warm-started mapping gets a few passes per sample (stream-like convergence)
             for _ in range(10 if i == 0 else 3):
                 mp.map(q_h, A[i])
