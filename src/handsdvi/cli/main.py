@@ -19,10 +19,13 @@ from handsdvi.cli import (
     grasp_suite,
     hands,
     main_job,
+    mapping,
+    mocap,
     pneumatic,
     record,
     softhand,
     station,
+    stats,
     synergies,
     teleop,
 )
@@ -44,6 +47,9 @@ app.add_typer(arm.app, name="arm")
 app.add_typer(station.app, name="station")
 app.add_typer(record.app, name="record")
 app.add_typer(pneumatic.app, name="pneumatic")
+app.add_typer(stats.app, name="stats")
+app.add_typer(mocap.app, name="mocap")
+app.add_typer(mapping.app, name="mapping")
 app.command("replay")(record.replay)
 app.command("keys")(station.keys)
 synergies.app.command("demo")(demo.demo)
