@@ -64,6 +64,7 @@ def test_two_processes_and_a_killed_master(tmp_path: Path, wait_for_periods) -> 
     assert {"steps", "rate_hz", "deadline_miss_ratio", "latency_ms", "loss_ratio",
             "safe_state_events"} <= res.keys()  # fmt: skip
     assert res["received"] > 500  # the master's commands arrived
+    assert res["scheduling"]["frozen"] > 0 and res["scheduling"]["policy"] in {"fifo", "normal"}
     evs = res["safe_state_events"]
     assert len(evs) == 1, evs
     (ev,) = evs
@@ -77,6 +78,7 @@ def test_two_processes_and_a_killed_master(tmp_path: Path, wait_for_periods) -> 
         (("slave", "--sim", "--listen", "localhost"), "tcp/HOST:PORT"),
         (("slave", "--listen", "tcp/127.0.0.1:7447"), "--sim"),
         (("master", "--sim", "--connect", "tcp/192.168.0.9:7447"), "--insecure"),
+        (("slave", "--sim", "--rt-priority", "150"), "--rt-priority: expected 0"),
     ],
 )
 def test_refusals(args: tuple[str, ...], match: str) -> None:

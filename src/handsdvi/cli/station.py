@@ -22,6 +22,10 @@ _KEY = "handsdvi/{session}/{channel}"
 _ACL_LOG = "zenoh::net::routing::interceptor::access_control"
 
 _KEYS_HELP = "Directory of this station's TLS identity (handsdvi keys): mutual TLS."
+_RT_HELP = (
+    "SCHED_FIFO priority of the loop thread (1-99; 0: normal scheduling); without the "
+    "privilege the station runs normally and says why."
+)
 
 
 def _check_endpoint(endpoint: str, insecure: bool, keys: Path | None = None) -> str:
@@ -114,18 +118,24 @@ def _serve(
     record: Path | None = None,
     keys: Path | None = None,
     allow: str | None = None,
+    rt_priority: int = 50,
 ) -> None:
     """Run ``role``'s station over Zenoh at 1 kHz for ``duration`` s; report at exit.
 
     The slave listens on ``endpoint``, the master connects to it; ``make(link, clock,
     recorder)`` builds the station; ``record`` is the session's recording file; ``keys`` the
-    directory of this station's TLS identity, ``allow`` the one peer the slave admits.
+    directory of this station's TLS identity, ``allow`` the one peer the slave admits;
+    ``rt_priority`` the loop thread's SCHED_FIFO priority (0: the normal policy), see
+    :mod:`handsdvi.runtime.realtime`.
     """
     from handsdvi.runtime.keys import load_identity
     from handsdvi.runtime.link import ZenohLink
     from handsdvi.runtime.loop import FixedRateLoop
+    from handsdvi.runtime.realtime import prepare_realtime, set_fifo
     from handsdvi.runtime.record import Recorder, wall_clock_meta
 
+    if not (isinstance(rt_priority, int) and 0 <= rt_priority <= 99):
+        raise DataError(f"--rt-priority: expected 0 (normal scheduling) or 1-99, got {rt_priority}")
     _zenoh_log_to_stderr()
     tls = load_identity(keys, role) if keys is not None else None
     out_ch, in_ch = ("state", "command") if role == "slave" else ("command", "state")
@@ -134,6 +144,7 @@ def _serve(
         _KEY.format(session=session, channel=out_ch),
         _KEY.format(session=session, channel=in_ch),
     )
+    io_note = set_fifo(max(1, rt_priority - 10)) if rt_priority else None  # Zenoh's threads
     if role == "slave":
         link = ZenohLink(*key_exprs, listen=[endpoint], tls=tls, allow=allow if tls else None)
     else:
@@ -145,12 +156,15 @@ def _serve(
             meta |= {"watchdog_s": 0.05, "rig": "softhand-identified", **wall_clock_meta()}
             recorder = Recorder(record, meta, loop.clock)
         station = make(link, loop.clock, recorder)
+        scheduling = prepare_realtime(rt_priority or None)
         stats = loop.run(station.step, duration=duration)
     finally:
         link.close()
         if recorder is not None:
             recorder.close()
-    out = _summary(stats, station)
+    if rt_priority:
+        scheduling["io_priority"] = None if io_note else max(1, rt_priority - 10)
+    out = _summary(stats, station) | {"scheduling": scheduling}
     if json:
         print_json(out)
         return
@@ -158,8 +172,10 @@ def _serve(
         f"{role}: {out['steps']} steps at {out['rate_hz']:.0f} Hz, misses "
         f"{100 * out['deadline_miss_ratio']:.2f} %, latency p99 {out['latency_ms']['p99']:.2f}"
         f" ms, loss {100 * out['loss_ratio']:.2f} %, safe-state events "
-        f"{len(out['safe_state_events'])}"
+        f"{len(out['safe_state_events'])}; scheduling {scheduling['policy']}"
     )
+    if "note" in scheduling:
+        typer.echo(f"  {scheduling['note']}")
     f = out["faults"]
     if f["periods"] or f["peer"]:
         periods = ", ".join(f"{k} {v}" for k, v in f["periods"].items()) or "none"
@@ -196,6 +212,7 @@ def slave(
     record: Annotated[
         Path | None, typer.Option(help="Record the session (append-only, crash-safe).")
     ] = None,
+    rt_priority: Annotated[int, typer.Option(help=_RT_HELP)] = 50,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
     """Run the hand's station: commands in, states out, watchdog 50 ms."""
@@ -205,7 +222,7 @@ def slave(
     def make(link: Any, clock: Any, recorder: Any) -> SlaveStation:
         return SlaveStation(link, clock, recorder=recorder, auto_rearm=auto_rearm)
 
-    _serve("slave", session, endpoint, make, duration, json, record, keys, master_name)
+    _serve("slave", session, endpoint, make, duration, json, record, keys, master_name, rt_priority)
 
 
 @app.command("master")
@@ -227,6 +244,7 @@ def master(
     record: Annotated[
         Path | None, typer.Option(help="Record the session (append-only, crash-safe).")
     ] = None,
+    rt_priority: Annotated[int, typer.Option(help=_RT_HELP)] = 50,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
     """Run the operator's station: grasp and release repeatedly, render the slave's force."""
@@ -245,7 +263,7 @@ def master(
     def make(link: Any, clock: Any, recorder: Any) -> MasterStation:
         return MasterStation(link, clock, side, intent, recorder=recorder)
 
-    _serve("master", session, endpoint, make, duration, json, record, keys)
+    _serve("master", session, endpoint, make, duration, json, record, keys, None, rt_priority)
 
 
 def keys(
