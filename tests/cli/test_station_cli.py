@@ -79,6 +79,7 @@ def test_two_processes_and_a_killed_master(tmp_path: Path, wait_for_periods) -> 
         (("slave", "--listen", "tcp/127.0.0.1:7447"), "--sim"),
         (("master", "--sim", "--connect", "tcp/192.168.0.9:7447"), "--insecure"),
         (("slave", "--sim", "--rt-priority", "150"), "--rt-priority: expected 0"),
+        (("master", "--sim", "--passivity", "on"), "--passivity: expected one of tdpa"),
     ],
 )
 def test_refusals(args: tuple[str, ...], match: str) -> None:

@@ -37,18 +37,19 @@ def test_round_trips() -> None:
         sigma=sigma,
         z=z,
         tau_int=0.03,
+        e_in=1.25,
     )
     m = decode(wire)
     assert (m.type, m.seq, m.send_time, m.faults) == (MessageType.STATE, 7, 1.5, Fault.SATURATED)
     np.testing.assert_array_equal(m.sigma, sigma)
     np.testing.assert_array_equal(m.z, z)
-    assert m.tau_int == 0.03
-    c = decode(_wire(MessageType.COMMAND, seq=2**32 + 3, send_time=0.0, sigma=sigma))
-    assert c.seq == 3  # wraps
+    assert m.tau_int == 0.03 and m.e_in == 1.25
+    c = decode(_wire(MessageType.COMMAND, seq=2**32 + 3, send_time=0.0, sigma=sigma, e_in=0.5))
+    assert c.seq == 3 and c.e_in == 0.5  # wraps
     np.testing.assert_array_equal(c.sigma, sigma)
     assert decode(_wire(MessageType.HEARTBEAT, seq=1, send_time=2.0)).type is MessageType.HEARTBEAT
     assert decode(_wire(MessageType.ESTOP, seq=1, send_time=2.0, reason=5)).reason == 5
-    assert message_size(MessageType.COMMAND) == 20 + 72 + 4
+    assert message_size(MessageType.COMMAND) == 20 + 80 + 4
 
 
 def test_bad_datagrams_are_refused_with_a_reason() -> None:
@@ -67,7 +68,7 @@ def test_bad_datagrams_are_refused_with_a_reason() -> None:
     bad[3] = 99
     with pytest.raises(MessageError, match="unknown type 99"):
         decode(bad)
-    with pytest.raises(MessageError, match="expected 96 bytes"):
+    with pytest.raises(MessageError, match="expected 104 bytes"):
         decode(good + b"\0")
     bad = bytearray(good)
     bad[30] ^= 0xFF
@@ -83,6 +84,13 @@ def test_bad_datagrams_are_refused_with_a_reason() -> None:
     struct.pack_into("<I", bad, len(bad) - 4, zlib.crc32(bad[:-4]))
     with pytest.raises(MessageError, match="at most 8"):
         decode(bad)
+    for kind in (MessageType.COMMAND, MessageType.STATE):
+        neg = _wire(kind, seq=1, send_time=1.0, sigma=np.array([0.5]), e_in=-0.1)
+        with pytest.raises(MessageError, match=r"e_in is an input energy \(>= 0 J\)"):
+            decode(neg)
+        inf = _wire(kind, seq=1, send_time=1.0, sigma=np.array([0.5]), e_in=np.inf)
+        with pytest.raises(MessageError, match="non-finite"):
+            decode(inf)
 
 
 @settings(max_examples=400, deadline=None)

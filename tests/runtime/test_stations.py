@@ -90,7 +90,7 @@ def _command(link: InProcessLink, seq: int, t: float, u: float) -> None:
 def test_the_slave_slews_a_jump_and_flags_it() -> None:
     clock = SimulatedClock()
     a, b = InProcessLink.pair(clock)
-    slave = SlaveStation(b, clock, max_rate=4.0)
+    slave = SlaveStation(b, clock, max_rate=4.0, passivity="off")  # a scripted master: no port
     for k in range(400):
         _command(a, k, clock.now(), 0.0 if k < 100 else 1.0)  # a jump at 0.1 s
         slave.step(k, k * DT)

@@ -22,6 +22,10 @@ _KEY = "handsdvi/{session}/{channel}"
 _ACL_LOG = "zenoh::net::routing::interceptor::access_control"
 
 _KEYS_HELP = "Directory of this station's TLS identity (handsdvi keys): mutual TLS."
+_PASSIVITY_HELP = (
+    "The force channel's time-domain passivity port: tdpa (controller on), observe (energies "
+    "booked, nothing changed) or off."
+)
 _RT_HELP = (
     "SCHED_FIFO priority of the loop thread (1-99; 0: normal scheduling); without the "
     "privilege the station runs normally and says why."
@@ -99,6 +103,13 @@ def _summary(stats: Any, station: Any) -> dict[str, Any]:
     }
 
 
+def _check_passivity(mode: str) -> None:
+    from handsdvi.runtime.stations import PASSIVITY_MODES
+
+    if mode not in PASSIVITY_MODES:
+        raise DataError(f"--passivity: expected one of {', '.join(PASSIVITY_MODES)}, got {mode!r}")
+
+
 def _check(sim: bool, endpoint: str, insecure: bool, duration: float, keys: Path | None) -> str:
     """The options both stations share; return the endpoint to use."""
     if not sim:
@@ -119,6 +130,7 @@ def _serve(
     keys: Path | None = None,
     allow: str | None = None,
     rt_priority: int = 50,
+    passivity: str = "tdpa",
 ) -> None:
     """Run ``role``'s station over Zenoh at 1 kHz for ``duration`` s; report at exit.
 
@@ -153,7 +165,8 @@ def _serve(
     try:
         if record is not None:
             meta = {"role": role, "session": session, "endpoint": endpoint, "rate_hz": 1000.0}
-            meta |= {"watchdog_s": 0.05, "rig": "softhand-identified", **wall_clock_meta()}
+            meta |= {"watchdog_s": 0.05, "rig": "softhand-identified", "passivity": passivity}
+            meta |= wall_clock_meta()
             recorder = Recorder(record, meta, loop.clock)
         station = make(link, loop.clock, recorder)
         scheduling = prepare_realtime(rt_priority or None)
@@ -165,6 +178,7 @@ def _serve(
     if rt_priority:
         scheduling["io_priority"] = None if io_note else max(1, rt_priority - 10)
     out = _summary(stats, station) | {"scheduling": scheduling}
+    out["passivity"] = station.report()["passivity"]
     if json:
         print_json(out)
         return
@@ -212,6 +226,7 @@ def slave(
     record: Annotated[
         Path | None, typer.Option(help="Record the session (append-only, crash-safe).")
     ] = None,
+    passivity: Annotated[str, typer.Option(help=_PASSIVITY_HELP)] = "tdpa",
     rt_priority: Annotated[int, typer.Option(help=_RT_HELP)] = 50,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
@@ -220,9 +235,15 @@ def slave(
     from handsdvi.runtime.stations import SlaveStation
 
     def make(link: Any, clock: Any, recorder: Any) -> SlaveStation:
-        return SlaveStation(link, clock, recorder=recorder, auto_rearm=auto_rearm)
+        return SlaveStation(
+            link, clock, recorder=recorder, auto_rearm=auto_rearm, passivity=passivity
+        )
 
-    _serve("slave", session, endpoint, make, duration, json, record, keys, master_name, rt_priority)
+    _check_passivity(passivity)
+    _serve(
+        "slave", session, endpoint, make, duration, json, record, keys, master_name, rt_priority,
+        passivity,
+    )  # fmt: skip
 
 
 @app.command("master")
@@ -244,11 +265,13 @@ def master(
     record: Annotated[
         Path | None, typer.Option(help="Record the session (append-only, crash-safe).")
     ] = None,
+    passivity: Annotated[str, typer.Option(help=_PASSIVITY_HELP)] = "tdpa",
     rt_priority: Annotated[int, typer.Option(help=_RT_HELP)] = 50,
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
     """Run the operator's station: grasp and release repeatedly, render the slave's force."""
     endpoint = _check(sim, connect, insecure, duration, keys)
+    _check_passivity(passivity)
     from handsdvi.cli.teleop import load_or_calibrate
     from handsdvi.runtime.stations import MasterStation
     from handsdvi.sim.operator import Grasp, GraspIntent
@@ -261,9 +284,12 @@ def master(
     side.settle(intent(0.0))
 
     def make(link: Any, clock: Any, recorder: Any) -> MasterStation:
-        return MasterStation(link, clock, side, intent, recorder=recorder)
+        return MasterStation(link, clock, side, intent, recorder=recorder, passivity=passivity)
 
-    _serve("master", session, endpoint, make, duration, json, record, keys, None, rt_priority)
+    _serve(
+        "master", session, endpoint, make, duration, json, record, keys, None, rt_priority,
+        passivity,
+    )  # fmt: skip
 
 
 def keys(

@@ -17,9 +17,14 @@ Payloads (``f64`` unless said otherwise; synergy vectors have room for :data:`MA
 values and carry their count):
 
 * ``COMMAND`` (master -> slave): ``k`` (u8), 7 pad bytes, ``sigma`` (8): the normalised
-  synergy command of the position channel (seed 001 §4).
+  synergy command of the position channel (seed 001 §4), then ``e_in``.
 * ``STATE`` (slave -> master): ``k`` (u8), 7 pad, ``sigma`` (8), ``z`` (8): the slave's synergy
-  state and the synergy force for the master to render (seed 001 eq. 8), then ``tau_int``.
+  state and the synergy force for the master to render (seed 001 eq. 8), then ``tau_int`` and
+  ``e_in``.
+
+``e_in`` (J, finite, >= 0) is the sender's passivity port input energy (the time-delay
+passivity approach, :class:`~handsdvi.control.passivity.TdpaPort`); 0 from a sender that runs
+no port. Version 2 added it (version 1 had neither).
 * ``HEARTBEAT``: no payload (a station that has nothing to say still says it is alive).
 * ``ESTOP``: ``reason`` (u16) and 6 pad bytes: stop now, whatever the state.
 * ``SYNC``: ``phase`` (u8: 0 request, 1 reply), 7 pad, ``t_origin``, ``t_receive``: a clock
@@ -60,7 +65,7 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 MAGIC = b"HD"
 MAX_SYNERGIES = 8
 _HEADER = struct.Struct("<2sBBHHId")
@@ -94,8 +99,8 @@ class Fault(IntFlag):
 _ALL_FAULTS = sum(int(f) for f in Fault)
 
 _PAYLOAD = {
-    MessageType.COMMAND: struct.Struct(f"<B7x{MAX_SYNERGIES}d"),
-    MessageType.STATE: struct.Struct(f"<B7x{MAX_SYNERGIES}d{MAX_SYNERGIES}dd"),
+    MessageType.COMMAND: struct.Struct(f"<B7x{MAX_SYNERGIES}dd"),
+    MessageType.STATE: struct.Struct(f"<B7x{MAX_SYNERGIES}d{MAX_SYNERGIES}ddd"),
     MessageType.HEARTBEAT: struct.Struct("<"),
     MessageType.ESTOP: struct.Struct("<H6x"),
     MessageType.SYNC: struct.Struct("<B7xdd"),
@@ -117,6 +122,7 @@ class Message:
     sigma: FloatArray = field(default_factory=lambda: np.zeros(0))
     z: FloatArray = field(default_factory=lambda: np.zeros(0))
     tau_int: float = 0.0
+    e_in: float = 0.0
     reason: int = 0
     phase: int = 0
     t_origin: float = 0.0
@@ -137,6 +143,7 @@ def encode(
     sigma: FloatArray | None = None,
     z: FloatArray | None = None,
     tau_int: float = 0.0,
+    e_in: float = 0.0,
     reason: int = 0,
     phase: int = 0,
     t_origin: float = 0.0,
@@ -156,11 +163,11 @@ def encode(
         k = len(s)
         vals = list(s) + [0.0] * (MAX_SYNERGIES - k)
         if kind is MessageType.COMMAND:
-            body.pack_into(buf, HEADER_SIZE, k, *vals)
+            body.pack_into(buf, HEADER_SIZE, k, *vals, e_in)
         else:
             zz = z if z is not None else np.zeros(k)
             zvals = list(zz) + [0.0] * (MAX_SYNERGIES - len(zz))
-            body.pack_into(buf, HEADER_SIZE, k, *vals, *zvals, tau_int)
+            body.pack_into(buf, HEADER_SIZE, k, *vals, *zvals, tau_int, e_in)
     elif kind is MessageType.ESTOP:
         body.pack_into(buf, HEADER_SIZE, reason)
     elif kind is MessageType.SYNC:
@@ -177,7 +184,8 @@ def decode(data: bytes | bytearray | memoryview) -> Message:
     MessageError
         Too short, wrong magic, a newer or unknown version, an unknown type, a payload length
         that is not the type's, a length that is not the declared one, a bad checksum, a
-        synergy count beyond :data:`MAX_SYNERGIES`, or a non-finite value.
+        synergy count beyond :data:`MAX_SYNERGIES`, a non-finite value, or a negative
+        ``e_in``.
     """
     mv = memoryview(data)
     if len(mv) < HEADER_SIZE + _CRC.size:
@@ -219,17 +227,23 @@ def decode(data: bytes | bytearray | memoryview) -> Message:
         k = int(vals[0])
         if k > MAX_SYNERGIES:
             raise MessageError(f"message: at most {MAX_SYNERGIES} synergies, got k = {k}")
-        used = vals[1 : 1 + k]
         if mtype is MessageType.STATE:
             z = vals[1 + MAX_SYNERGIES : 1 + MAX_SYNERGIES + k]
-            used = used + z + (vals[-1],)
+            used = (*vals[1 : 1 + k], *z, vals[-2], vals[-1])
+        else:
+            used = (*vals[1 : 1 + k], vals[-1])
         for v in used:  # plain floats: a numpy reduction per message costs more
             if not math.isfinite(v):
                 raise MessageError(f"message: non-finite value in a {mtype.name} message")
+        msg.e_in = float(vals[-1])
+        if msg.e_in < 0.0:
+            raise MessageError(
+                f"message: e_in is an input energy (>= 0 J), got {msg.e_in} in a {mtype.name}"
+            )
         msg.sigma = np.array(vals[1 : 1 + k])
         if mtype is MessageType.STATE:
             msg.z = np.array(z)
-            msg.tau_int = float(vals[-1])
+            msg.tau_int = float(vals[-2])
     elif mtype is MessageType.ESTOP:
         (msg.reason,) = body.unpack_from(mv, HEADER_SIZE)
     elif mtype is MessageType.SYNC:

@@ -123,7 +123,9 @@ def replay_slave(rec: Recording, rig: Any = None, progress: Any = None) -> Repla
     for j in rec.where(Channel.RX):
         rx[int(rec.step[j])].append((rec.data[j], float(rec.time[j])))
     clock, link = _ReplayClock(), _ReplayLink(rx)
-    station = SlaveStation(link, clock, rig=rig, watchdog=float(rec.meta.get("watchdog_s", 0.05)))
+    watchdog = float(rec.meta.get("watchdog_s", 0.05))
+    passivity = str(rec.meta.get("passivity", "tdpa"))
+    station = SlaveStation(link, clock, rig=rig, watchdog=watchdog, passivity=passivity)
     hand_steps, _, recorded = rec.hand()
     by_step = {int(k): i for i, k in enumerate(hand_steps)}
     replayed = np.full_like(recorded, np.nan)

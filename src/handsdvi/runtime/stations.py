@@ -27,6 +27,22 @@ Fault flags: latched ones (``WATCHDOG`` on the slave, ``ESTOP``, ``SENSOR``) sta
 others describe the current period. Every message carries the sender's flags; each station
 counts the periods every flag was set (``faults`` of :meth:`report`) and keeps the peer's.
 
+Passivity under delay (issue 7, item 5): each station runs one end of the time-delay
+passivity approach on the bilateral channel (:class:`~handsdvi.control.passivity.TdpaPort`,
+Ryu, Artigas & Preusche 2010). Every message carries the sender's input energy ``e_in``. The
+master is the impedance end: its port power is the operator's power into the channel,
+``-F . X_dot`` over the rendered fingertip forces, and its series controller adds damping along
+the motion when the channel would put out more than the slave's input energy allows
+(:meth:`~handsdvi.sim.teleop.MasterSide._passive`). The slave is the admittance end: its port
+power is ``-tau_int theta_ref_dot`` (the hand's interaction torque against the motor angle
+reference's velocity, ``theta_ref = q_closed u_ref``), and its parallel controller shortens the
+reference's step. ``passivity``: ``"tdpa"`` (default), ``"observe"`` (the same books, nothing
+changed: the loop without the controller) or ``"off"`` (no books; ``e_in`` 0). A peer restart
+resets the books (both ends start from zero energy). The units differ on the two ends (N m
+and rad at the motor, N and m at the fingertips): each end's energy is physical (J), and the
+port's force and position scalings are part of the master (a constant power scaling outside
+the channel).
+
 A step reads its clock once (``now``) and decides with that time alone, so that a recorded
 session (:mod:`handsdvi.runtime.record`: each period's ``now``, every datagram received and
 sent, the hand's state, the events) replays exactly (:mod:`handsdvi.runtime.replay`).
@@ -47,6 +63,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handsdvi._checks import check_float
+from handsdvi.control.passivity import TdpaPort
+from handsdvi.errors import DataError
 from handsdvi.runtime.clocksync import OffsetEstimator
 from handsdvi.runtime.link import ChannelStats, Link
 from handsdvi.runtime.messages import (
@@ -81,6 +99,7 @@ def _names(flags: int) -> list[str]:
 
 
 _SAFETY_CODE = {"run": 0.0, "hold": 1.0, "open": 2.0, "opened": 3.0}
+PASSIVITY_MODES = ("tdpa", "observe", "off")
 
 FloatArray = NDArray[np.float64]
 
@@ -95,7 +114,17 @@ class _Station:
         watchdog: float,
         out_kind: MessageType,
         recorder: Recorder | None = None,
+        passivity: str = "tdpa",
+        dt: float = 1e-3,
     ) -> None:
+        if passivity not in PASSIVITY_MODES:
+            raise DataError(
+                f"passivity: expected one of {', '.join(PASSIVITY_MODES)}, got {passivity!r}"
+            )
+        self.passivity = passivity
+        self.tdpa = TdpaPort(dt)
+        self._act = passivity == "tdpa"
+        self._books = passivity != "off"
         self.link, self.clock, self.watchdog = link, clock, float(watchdog)
         self.recorder = recorder
         self.k, self.now = 0, clock.now()
@@ -168,7 +197,10 @@ class _Station:
                 self._event(f"{self._peer} restarted (sequence {m.seq} after {self._last_seq})")
                 self._last_seq = -1
                 self.stats.restart()
+                self.tdpa.reset()  # a new peer starts its energies from zero: so do we
             self.stats.update(m.seq, m.send_time, arrived)
+            if self._books:
+                self.tdpa.receive(m.e_in)  # the newest (largest) counts, whatever the order
             if m.seq <= self._last_seq:  # older than what we act on, or a duplicate
                 continue
             self._last_seq = m.seq
@@ -203,7 +235,7 @@ class _Station:
 
     def _send(self, **payload: Any) -> None:
         """Send this station's message of the period (COMMAND or STATE)."""
-        self._emit(self._out_kind, self.seq, **payload)
+        self._emit(self._out_kind, self.seq, e_in=self.tdpa.e_in, **payload)
         self.seq += 1
 
     def _emit(self, kind: MessageType, seq: int, **payload: Any) -> None:
@@ -219,9 +251,21 @@ class _Station:
         """Channel statistics, rejected datagrams by reason, safe-state events, faults.
 
         ``faults``: ``current`` (this station's flags at the end), ``peer`` (the last flags the
-        peer sent), ``periods`` (flag name -> periods it was set).
+        peer sent), ``periods`` (flag name -> periods it was set). ``passivity``: the mode and
+        this end's books (J): ``e_in``, ``e_out``, ``e_in_remote``, ``observed`` (``W``),
+        ``dissipated``, ``acting_periods``.
         """
+        t = self.tdpa
         return {
+            "passivity": {
+                "mode": self.passivity,
+                "e_in": t.e_in,
+                "e_out": t.e_out,
+                "e_in_remote": t.e_in_remote,
+                "observed": t.observed,
+                "dissipated": t.dissipated,
+                "acting_periods": t.n_acting,
+            },
             "channel": self.stats.as_json(),
             "rejected": dict(self.rejected),
             "safe_state_events": list(self.events),
@@ -256,6 +300,8 @@ class SlaveStation(_Station):
         Re-arm by itself once the hand has opened after a trip and valid commands have come
         for this long (s); ``None`` (default): only :meth:`rearm` does. Never after an
         emergency stop.
+    passivity : {"tdpa", "observe", "off"}
+        The channel's passivity port (module docstring).
     """
 
     def __init__(
@@ -268,8 +314,11 @@ class SlaveStation(_Station):
         max_rate: float = 4.0,
         dt: float = 1e-3,
         auto_rearm: float | None = None,
+        passivity: str = "tdpa",
     ) -> None:
-        super().__init__(link, clock, watchdog, MessageType.STATE, recorder)
+        dt = check_float("dt", dt, positive=True)
+        super().__init__(link, clock, watchdog, MessageType.STATE, recorder, passivity, dt)
+        self.dt = dt
         self.max_step = check_float("max_rate", max_rate, positive=True) * dt
         self.auto_rearm = None if auto_rearm is None else check_float("auto_rearm", auto_rearm)
         self.target: float | None = None  # the newest valid closure command
@@ -338,7 +387,13 @@ class SlaveStation(_Station):
             step = min(max(self.target - ref, -self.max_step), self.max_step)
             if step != self.target - ref:
                 self.faults |= _RATE_LIMITED
+            if self._books:  # the parallel controller on the reference's velocity
+                scale = slave.q_closed / self.dt
+                v = self.tdpa.admittance(-self._tau_int, step * scale, 0.0, self._act)
+                step = v / scale
             slave.command(ref + step)
+        elif self._books:
+            self.tdpa.admittance(-self._tau_int, 0.0, 0.0, False)  # no motion: no power
         now = self.now
         silent = self.started and self.last_rx is not None and now - self.last_rx > self.watchdog
         if silent and not self._tripped:
@@ -409,6 +464,8 @@ class MasterStation(_Station):
         Silence (s) after which the master renders zero force.
     recorder : Recorder, optional
         Records the session's ticks, datagrams and events.
+    passivity : {"tdpa", "observe", "off"}
+        The channel's passivity port (module docstring).
     """
 
     def __init__(
@@ -419,9 +476,14 @@ class MasterStation(_Station):
         intent: Any,
         watchdog: float = 0.05,
         recorder: Recorder | None = None,
+        passivity: str = "tdpa",
     ) -> None:
-        super().__init__(link, clock, watchdog, MessageType.COMMAND, recorder)
+        super().__init__(
+            link, clock, watchdog, MessageType.COMMAND, recorder, passivity, float(side.dt)
+        )
         self.side, self.intent = side, intent
+        side.passivity = self.tdpa if self._books else None
+        side.passivity_act = self._act
         self.tau_int, self.u_s = 0.0, 0.0
         self._silent = False
         self._t0: float | None = None

@@ -50,11 +50,12 @@ network, so the operator may feel less than the slave exerts (:attr:`DelayedRun.
 :attr:`DelayedRun.f_e`; at 100 ms round trip, 0.5 N against 7.3 N). With ``passivity=False``
 the same ports only book.
 
-Message packing (the format has no energy or velocity field; see the issue 7 item 5 report):
+Message packing (the format has no velocity field; each end's input energy is ``e_in``):
 
-* ``COMMAND`` (master -> slave), ``k = 3``: ``sigma = [x_m (m), v_m (m/s), E_in_m (J)]``;
+* ``COMMAND`` (master -> slave), ``k = 2``: ``sigma = [x_m (m), v_m (m/s)]``, ``e_in = E_in_m``;
 * ``STATE`` (slave -> master), ``k = 2``: ``sigma = [x_s (m), v_s (m/s)]``,
-  ``z = [F_pd (N), E_in_s (J)]``, ``tau_int = F_e`` (N, the wall's force, for the record).
+  ``z = [F_pd (N), 0]``, ``tau_int = F_e`` (N, the wall's force, for the record),
+  ``e_in = E_in_s`` (J).
 
 Each end acts on the newest message by sequence number (older, duplicated, undecodable
 datagrams are dropped); the remote energy is the largest received (it is monotonic).
@@ -338,7 +339,7 @@ class _Master:
         self.last_seq = -1
         self.received = self.rejected = 0
         self.buf = bytearray(message_size(MessageType.COMMAND))
-        self.sigma = np.zeros(3)
+        self.sigma = np.zeros(2)
         self.seq = 0
 
     def target(self, t: float) -> tuple[float, float]:
@@ -360,7 +361,7 @@ class _Master:
             if m.type is not MessageType.STATE or len(m.z) != 2:
                 continue
             self.received += 1
-            port.receive(float(m.z[1]))
+            port.receive(m.e_in)
             if m.seq > self.last_seq:
                 self.last_seq = m.seq
                 self.f_fb = float(m.z[0])
@@ -374,8 +375,8 @@ class _Master:
             self.f_r = port.impedance(dev.v, f, 0.0, self.act)
         dev.step(self.f_h, -self.f_r)
         s = self.sigma
-        s[0], s[1], s[2] = dev.x, dev.v, port.e_in
-        n = encode(self.buf, MessageType.COMMAND, self.seq, t, sigma=s)
+        s[0], s[1] = dev.x, dev.v
+        n = encode(self.buf, MessageType.COMMAND, self.seq, t, sigma=s, e_in=port.e_in)
         self.link.send(bytes(self.buf[:n]))
         self.seq += 1
 
@@ -405,10 +406,10 @@ class _Slave:
             except MessageError:
                 self.rejected += 1
                 continue
-            if m.type is not MessageType.COMMAND or len(m.sigma) != 3:
+            if m.type is not MessageType.COMMAND or len(m.sigma) != 2:
                 continue
             self.received += 1
-            port.receive(float(m.sigma[2]))
+            port.receive(m.e_in)
             if m.seq > self.last_seq:
                 self.last_seq = m.seq
                 self.x_md, self.v_md = float(m.sigma[0]), float(m.sigma[1])
@@ -424,9 +425,16 @@ class _Slave:
         self.f_s = -f
         dev.step(-self.f_e, self.f_s)
         self.sigma[0], self.sigma[1] = dev.x, dev.v
-        self.z[0], self.z[1] = self.f_pd, port.e_in
+        self.z[0] = self.f_pd
         n = encode(
-            self.buf, MessageType.STATE, self.seq, t, sigma=self.sigma, z=self.z, tau_int=self.f_e
+            self.buf,
+            MessageType.STATE,
+            self.seq,
+            t,
+            sigma=self.sigma,
+            z=self.z,
+            tau_int=self.f_e,
+            e_in=port.e_in,
         )
         self.link.send(bytes(self.buf[:n]))
         self.seq += 1

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handsdvi.control.force_laws import make_law
+from handsdvi.control.passivity import TdpaPort
 from handsdvi.control.port import SynergyPort
 from handsdvi.errors import DataError, DeviceError
 from handsdvi.sim.objects import ObjectSpec
@@ -144,6 +145,9 @@ class MasterSide:
         self.X = np.zeros(9)
         self.X_dot = np.zeros(9)
         self._zero = np.zeros(9)
+        self._dF = np.zeros(9)
+        self.passivity: TdpaPort | None = None  # the force channel's TDPA port (stations)
+        self.passivity_act = True  # False: book the channel's energy, change nothing
 
     def settle(self, q: FloatArray) -> None:
         """Start with the operator at rest in posture ``q`` (20,) and the port at its closure."""
@@ -193,17 +197,42 @@ class MasterSide:
             self.master.step()
             return
         q, X = reading
+        np.subtract(X, self.X, out=self.X_dot)
+        self.X_dot /= self.dt
+        self.X[:] = X
         port = self.port
         command(port.position(X))
         tau_int, u_s = slave_state()
         self.F_des[:] = port.force(tau_int, u_s) if render else 0.0
+        if self.passivity is not None:
+            self._passive(self.F_des)
         r = self.master.render(self.F_des, q)
         self.master.step()
         self.saturated = r.saturated
         self.F_felt[:] = r.F_felt
-        np.subtract(X, self.X, out=self.X_dot)
-        self.X_dot /= self.dt
-        self.X[:] = X
+
+    def _passive(self, F: FloatArray) -> None:
+        """The series passivity controller on the rendered forces ``F`` (9,), in place.
+
+        The master is the channel's impedance-causality end (velocity in, force out; see
+        :class:`~handsdvi.control.passivity.TdpaPort`). Its port power is the operator's power
+        into the channel, ``P = -F . X_dot`` (the operator feels ``F``; by power continuity it
+        equals ``-z . sigma_dot`` of the synergy port). The scalar port takes the speed
+        ``s = |X_dot|`` and the force along the motion ``f = -F . X_dot / s``; a modified
+        ``f'`` becomes ``F' = F - (f' - f) X_dot / s``, a damper along the motion only
+        (``F' = F + alpha X_dot``, Ryu et al. 2010 §3).
+        """
+        port, v = self.passivity, self.X_dot
+        assert port is not None
+        s = math.sqrt(float(v @ v))
+        if s == 0.0:
+            port.impedance(0.0, 0.0, 0.0, self.passivity_act)
+            return
+        f = -float(F @ v) / s
+        out = port.impedance(s, f, 0.0, self.passivity_act)
+        if out != f:
+            np.multiply(v, (out - f) / s, out=self._dF)
+            F -= self._dF
 
 
 class TeleopSession:
