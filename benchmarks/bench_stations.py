@@ -98,7 +98,7 @@ def main() -> list[str]:
         slave.step(k, k * 1e-3)
         clock.advance(1e-3)
     ours = measure("SlaveStation.step", _stepper(slave, clock, a), calls=3000)
-    hand = measure("SoftHand step alone", _stepper(slave.rig.slave, clock, a), calls=3000)
+    hand = measure("SoftHand step alone", _stepper(slave.hand.slave, clock, a), calls=3000)
     ours_m = measure("MasterStation.step", _stepper(master, clock), calls=3000)
     side = master.side
     state = (master.tau_int, master.u_s)

@@ -44,8 +44,8 @@ def test_a_stalled_master_sends_the_hand_to_its_safe_state() -> None:
     k = run(clock, [slave], k, 0.15)
     (ev,) = slave.events
     assert "watchdog" in ev["reason"] and 50.0 <= ev["reaction_ms"] <= 52.0
-    closure = slave.rig.slave.closure_ref
+    closure = slave.hand.closure_ref
     run(clock, [master, slave], k, 1.0)  # the master is back: the slave stays safe (latched)
     assert slave.supervisor.state.value in ("hold", "open")
     assert "WATCHDOG" in slave.report()["faults"]["current"]
-    assert slave.rig.slave.closure_ref == closure  # its commands were not applied
+    assert slave.hand.closure_ref == closure  # its commands were not applied

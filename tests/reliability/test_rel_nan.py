@@ -34,7 +34,7 @@ def test_interleaved_nans_are_refused_and_the_rest_obeyed() -> None:
     run(clock, [src, slave], 0, 1.0)
     (reason,) = slave.report()["rejected"]
     assert "non-finite" in reason and slave.report()["rejected"][reason] == 500
-    assert slave.rig.slave.closure_ref == pytest.approx(0.5)
+    assert slave.hand.closure_ref == pytest.approx(0.5)
     assert not slave.events
 
 
@@ -45,17 +45,17 @@ def test_a_nan_storm_is_silence_to_the_watchdog() -> None:
     run(clock, [src, slave], 0, 0.8)
     (ev,) = slave.events
     assert "watchdog" in ev["reason"] and ev["t"] == pytest.approx(0.3 + 0.05, abs=2e-3)
-    assert slave.rig.slave.closure_ref <= 0.5 + 1e-12  # never a NaN, never beyond the last
+    assert slave.hand.closure_ref <= 0.5 + 1e-12  # never a NaN, never beyond the last
 
 
 def test_a_hand_sensor_dropout_trips_the_motor_loop(monkeypatch: pytest.MonkeyPatch) -> None:
     clock, _, _, master, slave = pair()
     k = run(clock, [master, slave], 0, 1.0)
-    monkeypatch.setattr(slave.rig.backend, "read_encoder", lambda: math.nan)  # wire cut
+    monkeypatch.setattr(slave.hand.backend, "read_encoder", lambda: math.nan)  # wire cut
     run(clock, [master, slave], k, 0.3)
     (ev,) = slave.events
     assert ev["reason"] == "hand supervisor: non-finite measurement"
     assert "SENSOR" in slave.report()["faults"]["current"]
     assert "SENSOR" in master.report()["faults"]["peer"]  # carried in every state
     assert not master.report()["rejected"]  # the states it sent stayed finite
-    assert math.isfinite(slave.rig.slave.last_current_cmd)
+    assert math.isfinite(slave.hand.slave.last_current_cmd)

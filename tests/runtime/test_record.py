@@ -148,7 +148,7 @@ def test_replay_notices_a_changed_controller(session: Path) -> None:
     from handsdvi.sim.softhand_scenarios import identified_model, make_rig
 
     rig = make_rig(None, identified_model(), seed=7)  # other sensor noise
-    res = replay_slave(read_recording(session), rig=rig)
+    res = replay_slave(read_recording(session), hand=rig)
     assert not res.identical and res.max_abs_diff["current"] > 0
 
 

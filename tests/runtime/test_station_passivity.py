@@ -35,7 +35,7 @@ def _session(cal: Calibration, mode: str, faults: Faults, seconds: float = 5.0):
     side = MasterSide(cal, PROFILE, "impedance", "hglove")
     side.settle(intent(0.0))
     master = MasterStation(a, clock, side, intent, passivity=mode)
-    slave = SlaveStation(b, clock, rig=make_rig(preset("ball-8cm"), identified_model()),
+    slave = SlaveStation(b, clock, hand=make_rig(preset("ball-8cm"), identified_model()),
                          passivity=mode)  # fmt: skip
     n = round(seconds / DT)
     e_ch, w_m, w_s, u = (np.zeros(n) for _ in range(4))
@@ -46,7 +46,7 @@ def _session(cal: Calibration, mode: str, faults: Faults, seconds: float = 5.0):
         clock.advance(DT)
         e_ch[k] = pm.e_in + ps.e_in - pm.e_out - ps.e_out
         w_m[k], w_s[k] = pm.observed, ps.observed
-        u[k] = slave.rig.slave.measurement.q / slave.rig.slave.q_closed
+        u[k] = slave.hand.closure()
     return master, slave, e_ch, w_m, w_s, u
 
 

@@ -95,9 +95,9 @@ def test_the_slave_slews_a_jump_and_flags_it() -> None:
         _command(a, k, clock.now(), 0.0 if k < 100 else 1.0)  # a jump at 0.1 s
         slave.step(k, k * DT)
         if k == 150:
-            assert slave.rig.slave.closure_ref == pytest.approx(0.2, abs=0.01)  # 4 /s
+            assert slave.hand.closure_ref == pytest.approx(0.2, abs=0.01)  # 4 /s
         clock.advance(DT)
-    assert slave.rig.slave.closure_ref == pytest.approx(1.0)
+    assert slave.hand.closure_ref == pytest.approx(1.0)
     periods = slave.report()["faults"]["periods"]
     assert 240 <= periods["RATE_LIMITED"] <= 252  # 0.25 s of slewing
     assert not slave.events

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ipaddress
+import math
 import os
 import sys
 from pathlib import Path
@@ -110,10 +111,25 @@ def _check_passivity(mode: str) -> None:
         raise DataError(f"--passivity: expected one of {', '.join(PASSIVITY_MODES)}, got {mode!r}")
 
 
-def _check(sim: bool, endpoint: str, insecure: bool, duration: float, keys: Path | None) -> str:
+def _check(
+    sim: bool,
+    endpoint: str,
+    insecure: bool,
+    duration: float,
+    keys: Path | None,
+    rate: float = 1000.0,
+    qb: str | None = None,
+) -> str:
     """The options both stations share; return the endpoint to use."""
-    if not sim:
-        raise DataError("--sim: only simulated devices are available; pass --sim")
+    if sim and qb is not None:
+        raise DataError("--sim and --qb: choose one (the simulated hand or a qbrobotics hand)")
+    if not (sim or qb is not None):
+        raise DataError(
+            "--sim: the simulated devices (or, for the slave, --qb PORT: a qbrobotics hand on "
+            "a serial port); pass one"
+        )
+    if not (math.isfinite(rate) and 1.0 <= rate <= 10_000.0):
+        raise DataError(f"--rate: expected a loop rate in 1..10000 Hz, got {rate}")
     if not duration > 0:
         raise DataError(f"--duration: expected a positive time (s), got {duration}")
     return _check_endpoint(endpoint, insecure, keys)
@@ -131,6 +147,9 @@ def _serve(
     allow: str | None = None,
     rt_priority: int = 50,
     passivity: str = "tdpa",
+    rate: float = 1000.0,
+    rig: str = "softhand-identified",
+    finish: Any = None,
 ) -> None:
     """Run ``role``'s station over Zenoh at 1 kHz for ``duration`` s; report at exit.
 
@@ -138,7 +157,8 @@ def _serve(
     recorder)`` builds the station; ``record`` is the session's recording file; ``keys`` the
     directory of this station's TLS identity, ``allow`` the one peer the slave admits;
     ``rt_priority`` the loop thread's SCHED_FIFO priority (0: the normal policy), see
-    :mod:`handsdvi.runtime.realtime`.
+    :mod:`handsdvi.runtime.realtime`; ``rate`` the loop's (Hz); ``rig`` names the hand in the
+    record; ``finish(station)`` runs at the end, whatever happened (e.g. switch a hand off).
     """
     from handsdvi.runtime.keys import load_identity
     from handsdvi.runtime.link import ZenohLink
@@ -151,7 +171,7 @@ def _serve(
     _zenoh_log_to_stderr()
     tls = load_identity(keys, role) if keys is not None else None
     out_ch, in_ch = ("state", "command") if role == "slave" else ("command", "state")
-    loop = FixedRateLoop(1000.0)
+    loop = FixedRateLoop(rate)
     key_exprs = (
         _KEY.format(session=session, channel=out_ch),
         _KEY.format(session=session, channel=in_ch),
@@ -161,11 +181,11 @@ def _serve(
         link = ZenohLink(*key_exprs, listen=[endpoint], tls=tls, allow=allow if tls else None)
     else:
         link = ZenohLink(*key_exprs, connect=[endpoint], tls=tls)
-    recorder = None
+    recorder = station = None
     try:
         if record is not None:
-            meta = {"role": role, "session": session, "endpoint": endpoint, "rate_hz": 1000.0}
-            meta |= {"watchdog_s": 0.05, "rig": "softhand-identified", "passivity": passivity}
+            meta = {"role": role, "session": session, "endpoint": endpoint, "rate_hz": rate}
+            meta |= {"watchdog_s": 0.05, "rig": rig, "passivity": passivity}
             meta |= wall_clock_meta()
             recorder = Recorder(record, meta, loop.clock)
         station = make(link, loop.clock, recorder)
@@ -175,6 +195,8 @@ def _serve(
         link.close()
         if recorder is not None:
             recorder.close()
+        if finish is not None and station is not None:
+            finish(station)
     if rt_priority:
         scheduling["io_priority"] = None if io_note else max(1, rt_priority - 10)
     out = _summary(stats, station) | {"scheduling": scheduling}
@@ -204,6 +226,13 @@ def _serve(
 @app.command("slave")
 def slave(
     sim: Annotated[bool, typer.Option("--sim", help="The simulated SoftHand.")] = False,
+    qb: Annotated[
+        str | None,
+        typer.Option(
+            "--qb", help="Serial port of a qbrobotics SoftHand to drive instead (pyserial)."
+        ),
+    ] = None,
+    rate: Annotated[float, typer.Option(help="Loop rate (Hz).")] = 1000.0,
     listen: Annotated[str, typer.Option(help="Zenoh endpoint to listen on.")] = (
         "tcp/127.0.0.1:7447"
     ),
@@ -231,24 +260,37 @@ def slave(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
     """Run the hand's station: commands in, states out, watchdog 50 ms."""
-    endpoint = _check(sim, listen, insecure, duration, keys)
+    endpoint = _check(sim, listen, insecure, duration, keys, rate, qb)
+    _check_passivity(passivity)
     from handsdvi.runtime.stations import SlaveStation
 
     def make(link: Any, clock: Any, recorder: Any) -> SlaveStation:
-        return SlaveStation(
-            link, clock, recorder=recorder, auto_rearm=auto_rearm, passivity=passivity
-        )
+        hand = None
+        if qb is not None:
+            from handsdvi.devices.drivers import QbSoftHandDriver, QbStationHand
 
-    _check_passivity(passivity)
+            hand = QbStationHand(QbSoftHandDriver(qb), dt=1.0 / rate)
+        return SlaveStation(
+            link, clock, hand=hand, recorder=recorder, dt=1.0 / rate, auto_rearm=auto_rearm,
+            passivity=passivity,
+        )  # fmt: skip
+
+    def finish(station: SlaveStation) -> None:
+        close = getattr(station.hand, "close", None)  # a real hand: motor off, port closed
+        if close is not None:
+            close()
+
+    rig = "softhand-identified" if qb is None else f"qbrobotics:{qb}"
     _serve(
         "slave", session, endpoint, make, duration, json, record, keys, master_name, rt_priority,
-        passivity,
+        passivity, rate, rig, finish,
     )  # fmt: skip
 
 
 @app.command("master")
 def master(
     sim: Annotated[bool, typer.Option("--sim", help="Simulated operator and HGlove.")] = False,
+    rate: Annotated[float, typer.Option(help="Loop rate (Hz).")] = 1000.0,
     connect: Annotated[str, typer.Option(help="Zenoh endpoint of the slave.")] = (
         "tcp/127.0.0.1:7447"
     ),
@@ -270,7 +312,7 @@ def master(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object at exit.")] = False,
 ) -> None:
     """Run the operator's station: grasp and release repeatedly, render the slave's force."""
-    endpoint = _check(sim, connect, insecure, duration, keys)
+    endpoint = _check(sim, connect, insecure, duration, keys, rate)
     _check_passivity(passivity)
     from handsdvi.cli.teleop import load_or_calibrate
     from handsdvi.runtime.stations import MasterStation
@@ -280,7 +322,7 @@ def master(
     cal, profile = load_or_calibrate(operator, "station", "hglove")
     grasps = [Grasp(0.9), Grasp(0.6, precision=0.5)] * max(1, int(duration / 4.0) + 1)
     intent = GraspIntent(profile, grasps)
-    side = MasterSide(cal, profile, law, "hglove")
+    side = MasterSide(cal, profile, law, "hglove", dt=1.0 / rate)
     side.settle(intent(0.0))
 
     def make(link: Any, clock: Any, recorder: Any) -> MasterStation:
@@ -288,7 +330,7 @@ def master(
 
     _serve(
         "master", session, endpoint, make, duration, json, record, keys, None, rt_priority,
-        passivity,
+        passivity, rate,
     )  # fmt: skip
 
 

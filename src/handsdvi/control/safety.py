@@ -24,7 +24,7 @@ from enum import Enum
 
 from handsdvi.errors import DataError
 
-__all__ = ["SafetyState", "SafetySupervisor"]
+__all__ = ["SAFETY_CODES", "SafetyState", "SafetySupervisor"]
 
 
 class SafetyState(Enum):
@@ -34,6 +34,10 @@ class SafetyState(Enum):
     HOLD = "hold"
     OPEN = "open"
     OPENED = "opened"
+
+
+SAFETY_CODES = {"run": 0.0, "hold": 1.0, "open": 2.0, "opened": 3.0}
+"""A state's number in records (``SafetyState.value`` -> code)."""
 
 
 class SafetySupervisor:

@@ -8,14 +8,14 @@ interfaces; a new hand or exoskeleton is a new adapter, and nothing above this l
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
 
     from handsdvi.devices.masters.base import MasterMeasurement, RenderResult
 
-__all__ = ["InnerLoop", "Master", "Slave"]
+__all__ = ["InnerLoop", "Master", "Slave", "StationHand", "Supervisor"]
 
 
 class InnerLoop(Protocol):
@@ -26,6 +26,96 @@ class InnerLoop(Protocol):
 
     def step(self, q_ref: float, q: float, q_dot: float, current: float) -> float:
         """Return the current command (A) for one loop period from motor-side measurements."""
+        ...
+
+
+class Supervisor(Protocol):
+    """A hand's safety supervisor as a station sees it: trip it, read its state and reason.
+
+    E.g. :class:`~handsdvi.control.safety.SafetySupervisor`.
+    """
+
+    @property
+    def state(self) -> Any:
+        """An enum whose ``value`` is ``"run"``, ``"hold"``, ``"open"`` or ``"opened"``."""
+        ...
+
+    @property
+    def reason(self) -> str:
+        """Why it tripped (empty while running)."""
+        ...
+
+    def trip(self, reason: str) -> None:
+        """Leave ``run``: hold, then open slowly (the first reason is kept)."""
+        ...
+
+
+class StationHand(Protocol):
+    """A one-motor hand as a slave station drives it (the station's device line).
+
+    Closure in, measured closure and interaction torque out, a supervisor that holds then
+    opens the hand: :class:`~handsdvi.runtime.stations.SlaveStation` needs nothing else, so a
+    new hand is a new implementation of this and nothing above changes. Implementations: the
+    SoftHand with its host-side motor loop
+    (:class:`~handsdvi.sim.softhand_scenarios.SoftHandRig`, simulated or on any
+    :class:`~handsdvi.devices.softhand.slave.SoftHandBackend`) and a qbrobotics hand on its
+    serial port with the firmware's position loop
+    (:class:`~handsdvi.devices.drivers.qb_hand.QbStationHand`).
+    """
+
+    @property
+    def dt(self) -> float:
+        """The control period (s)."""
+        ...
+
+    @property
+    def q_closed(self) -> float:
+        """Motor angle of full closure (rad).
+
+        The force channel's power is ``tau_int q_closed d(closure)/dt``.
+        """
+        ...
+
+    @property
+    def closure_ref(self) -> float:
+        """The closure reference in force (0 open, 1 closed)."""
+        ...
+
+    @property
+    def supervisor(self) -> Supervisor:
+        """The hand's safety supervisor."""
+        ...
+
+    def command(self, closure: float) -> None:
+        """Set the closure reference for the next :meth:`step` (clamped to [0, 1])."""
+        ...
+
+    def step(self) -> None:
+        """One control period: the hand's loop, then its measurements."""
+        ...
+
+    def closure(self) -> float:
+        """The measured closure (may be non-finite when a sensor fails)."""
+        ...
+
+    def tau_int(self) -> float:
+        """The interaction torque estimate (N m, motor side; may be non-finite)."""
+        ...
+
+    def saturated(self) -> bool:
+        """Whether the last period's motor current was at its limit."""
+        ...
+
+    def rearm(self) -> None:
+        """Leave the safe state: the loop starts again from the measured closure."""
+        ...
+
+    def state(self) -> tuple[float, ...]:
+        """The hand's record after the last step (:data:`~handsdvi.runtime.record.HAND_FIELDS`).
+
+        Closure reference, motor angle (rad), current (A), tau_int, closure, supervisor code
+        (0 run, 1 hold, 2 open, 3 opened).
+        """
         ...
 
 

@@ -93,13 +93,13 @@ class ReplayResult:
         }
 
 
-def replay_slave(rec: Recording, rig: Any = None, progress: Any = None) -> ReplayResult:
+def replay_slave(rec: Recording, hand: Any = None, progress: Any = None) -> ReplayResult:
     """Replay ``rec`` (a slave recording) through a fresh slave station (module docstring).
 
     Parameters
     ----------
     rec : Recording
-    rig : SoftHandRig, optional
+    hand : StationHand, optional
         The simulated hand (default: the one the slave station builds, as when recording).
     progress : callable, optional
         ``progress(done, total)``, called every 1000 periods.
@@ -125,7 +125,7 @@ def replay_slave(rec: Recording, rig: Any = None, progress: Any = None) -> Repla
     clock, link = _ReplayClock(), _ReplayLink(rx)
     watchdog = float(rec.meta.get("watchdog_s", 0.05))
     passivity = str(rec.meta.get("passivity", "tdpa"))
-    station = SlaveStation(link, clock, rig=rig, watchdog=watchdog, passivity=passivity)
+    station = SlaveStation(link, clock, hand=hand, watchdog=watchdog, passivity=passivity)
     hand_steps, _, recorded = rec.hand()
     by_step = {int(k): i for i, k in enumerate(hand_steps)}
     replayed = np.full_like(recorded, np.nan)

@@ -64,6 +64,7 @@ from numpy.typing import NDArray
 
 from handsdvi._checks import check_float
 from handsdvi.control.passivity import TdpaPort
+from handsdvi.devices.base import StationHand, Supervisor
 from handsdvi.errors import DataError
 from handsdvi.runtime.clocksync import OffsetEstimator
 from handsdvi.runtime.link import ChannelStats, Link
@@ -98,7 +99,6 @@ def _names(flags: int) -> list[str]:
     return [name for name, bit in _FLAGS if flags & bit]
 
 
-_SAFETY_CODE = {"run": 0.0, "hold": 1.0, "open": 2.0, "opened": 3.0}
 PASSIVITY_MODES = ("tdpa", "observe", "off")
 
 FloatArray = NDArray[np.float64]
@@ -286,8 +286,9 @@ class SlaveStation(_Station):
     link : Link
     clock : Clock
         The loop's clock.
-    rig : SoftHandRig, optional
-        The simulated SoftHand (default: a fresh one, no object).
+    hand : StationHand, optional
+        The hand (:class:`~handsdvi.devices.base.StationHand`; default: the simulated SoftHand
+        with its motor loop, no object).
     watchdog : float
         Silence (s) after which the hand's supervisor trips.
     recorder : Recorder, optional
@@ -308,7 +309,7 @@ class SlaveStation(_Station):
         self,
         link: Link,
         clock: Any,
-        rig: Any = None,
+        hand: StationHand | None = None,
         watchdog: float = 0.05,
         recorder: Recorder | None = None,
         max_rate: float = 4.0,
@@ -326,18 +327,18 @@ class SlaveStation(_Station):
         self._tau_int = 0.0
         self._z = np.zeros(1)  # the synergy force field: the SoftHand sends tau_int instead
         self._last_valid: float | None = None
-        if rig is None:
+        if hand is None:
             from handsdvi.sim.softhand_scenarios import identified_model, make_rig
 
-            rig = make_rig(None, identified_model())
-        self.rig = rig
+            hand = make_rig(None, identified_model())
+        self.hand: StationHand = hand
         self.started = False
         self._tripped = False
 
     @property
-    def supervisor(self) -> Any:
-        """The motor loop's safety supervisor."""
-        return self.rig.loop.supervisor
+    def supervisor(self) -> Supervisor:
+        """The hand's safety supervisor."""
+        return self.hand.supervisor
 
     def rearm(self) -> bool:
         """Leave the safe state (an operator's decision): False while the master is silent.
@@ -348,9 +349,7 @@ class SlaveStation(_Station):
         alive = self.last_rx is not None and self.now - self.last_rx <= self.watchdog
         if not (self._tripped and alive):
             return False
-        slave = self.rig.slave
-        self.rig.loop.reset()
-        slave.closure_ref = slave.measurement.q / slave.q_closed
+        self.hand.rearm()
         self._tripped = False
         self._steady_since = None
         self.faults &= ~(_WATCHDOG | _SENSOR)
@@ -369,7 +368,7 @@ class SlaveStation(_Station):
         self._begin(k)
         m = self._receive(MessageType.COMMAND)
         self.faults &= ~(_OUT_OF_RANGE | _RATE_LIMITED | _SATURATED)
-        slave = self.rig.slave
+        hand = self.hand
         if m is not None:
             u = float(m.sigma[0]) if m.sigma.size else float("nan")
             if m.sigma.size == 1 and 0.0 <= u <= 1.0:
@@ -377,21 +376,21 @@ class SlaveStation(_Station):
                 if self._tripped:
                     self._maybe_rearm()
                 if not self.started:  # the first command: from the hand's own closure
-                    slave.closure_ref = slave.measurement.q / slave.q_closed
+                    hand.command(hand.closure())
                 self.started = True
             else:
                 self.faults |= _OUT_OF_RANGE
                 self._reject(f"closure command outside [0, 1] (k = {m.sigma.size})")
         if self.target is not None and not self._tripped:
-            ref = slave.closure_ref
+            ref = hand.closure_ref
             step = min(max(self.target - ref, -self.max_step), self.max_step)
             if step != self.target - ref:
                 self.faults |= _RATE_LIMITED
             if self._books:  # the parallel controller on the reference's velocity
-                scale = slave.q_closed / self.dt
+                scale = hand.q_closed / self.dt
                 v = self.tdpa.admittance(-self._tau_int, step * scale, 0.0, self._act)
                 step = v / scale
-            slave.command(ref + step)
+            hand.command(ref + step)
         elif self._books:
             self.tdpa.admittance(-self._tau_int, 0.0, 0.0, False)  # no motion: no power
         now = self.now
@@ -402,17 +401,17 @@ class SlaveStation(_Station):
             self._tripped = True
             self.faults |= _WATCHDOG
             self._event(reason)
-        slave.step()
-        sup = self.supervisor
+        hand.step()
+        sup = hand.supervisor
         if sup.state.value != "run" and not self._tripped:  # the motor loop tripped itself
             self._tripped = True
             self.faults |= _SENSOR if "measurement" in sup.reason else _OUT_OF_RANGE
             self._event(f"hand supervisor: {sup.reason}")
-        if abs(slave.last_current_cmd) >= slave.motor.i_max:
+        if hand.saturated():
             self.faults |= _SATURATED
         self._tally()
-        closure = slave.measurement.q / slave.q_closed
-        tau_int = float(self.rig.loop.tau_int)
+        closure = hand.closure()
+        tau_int = hand.tau_int()
         if math.isfinite(closure) and math.isfinite(tau_int):  # else: the last good ones
             self._sigma[0] = closure
             self._tau_int = tau_int
@@ -437,16 +436,7 @@ class SlaveStation(_Station):
 
     def hand_state(self) -> tuple[float, ...]:
         """The hand's state (:data:`~handsdvi.runtime.record.HAND_FIELDS`) after the step."""
-        slave = self.rig.slave
-        meas = slave.measurement
-        return (
-            slave.closure_ref,
-            meas.q,
-            meas.current,
-            float(self.rig.loop.tau_int),
-            meas.q / slave.q_closed,
-            _SAFETY_CODE[self.supervisor.state.value],
-        )
+        return self.hand.state()
 
 
 class MasterStation(_Station):

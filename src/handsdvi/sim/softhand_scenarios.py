@@ -32,6 +32,7 @@ import numpy as np
 from handsdvi.control.contact import estimate_grasp_stiffness
 from handsdvi.control.disturbance import HandModel, identify_hand_model
 from handsdvi.control.observer import FilterKind
+from handsdvi.control.safety import SAFETY_CODES, SafetySupervisor
 from handsdvi.control.softhand_loop import SoftHandMotorLoop
 from handsdvi.devices.softhand.motor import MotorParams, SensorModel
 from handsdvi.devices.softhand.simulated import SimulatedSoftHandBackend
@@ -77,6 +78,64 @@ class SoftHandRig:
     def tau_int_true(self) -> float:
         """The simulator's contact torque on the motor axis (N m, motor side)."""
         return self.sim.contact_torque_on_motor() / self.gear_ratio
+
+    # --- the station's view (devices.base.StationHand): nothing but the adapter and its loop
+    @property
+    def dt(self) -> float:
+        """The motor loop's period (s)."""
+        return float(self.backend.dt)
+
+    @property
+    def q_closed(self) -> float:
+        """Motor angle of full closure (rad)."""
+        return self.slave.q_closed
+
+    @property
+    def closure_ref(self) -> float:
+        """The closure reference in force."""
+        return self.slave.closure_ref
+
+    @property
+    def supervisor(self) -> SafetySupervisor:
+        """The motor loop's safety supervisor."""
+        return self.loop.supervisor
+
+    def command(self, closure: float) -> None:
+        """Closure reference for the next step (clamped to [0, 1])."""
+        self.slave.command(closure)
+
+    def step(self) -> None:
+        """One motor loop period."""
+        self.slave.step()
+
+    def closure(self) -> float:
+        """Measured closure ``q / q_closed``."""
+        return self.slave.measurement.q / self.slave.q_closed
+
+    def tau_int(self) -> float:
+        """The observer's interaction torque (N m, motor side)."""
+        return float(self.loop.tau_int)
+
+    def saturated(self) -> bool:
+        """Whether the last current command was at the motor's limit."""
+        return abs(self.slave.last_current_cmd) >= self.slave.motor.i_max
+
+    def rearm(self) -> None:
+        """Reset the motor loop (its supervisor too); the reference is the measured closure."""
+        self.loop.reset()
+        self.slave.command(self.closure())
+
+    def state(self) -> tuple[float, ...]:
+        """:data:`~handsdvi.runtime.record.HAND_FIELDS` after the last step."""
+        meas = self.slave.measurement
+        return (
+            self.slave.closure_ref,
+            meas.q,
+            meas.current,
+            float(self.loop.tau_int),
+            meas.q / self.slave.q_closed,
+            SAFETY_CODES[self.loop.supervisor.state.value],
+        )
 
 
 def make_rig(

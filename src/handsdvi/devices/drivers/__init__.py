@@ -3,6 +3,8 @@
 * :mod:`~handsdvi.devices.drivers.qbrobotics_protocol`: the qbrobotics packet format (pure);
 * :mod:`~handsdvi.devices.drivers.qbrobotics`: :class:`QbSoftHandDriver` on pyserial
   (``pip install 'handsdvi[hw]'``; pyserial is imported only when a port is opened);
+* :mod:`~handsdvi.devices.drivers.qb_hand`: :class:`QbStationHand`, a qbrobotics hand as a
+  slave station's hand (:class:`~handsdvi.devices.base.StationHand`);
 * :mod:`~handsdvi.devices.drivers.qb_emulator`: :class:`QbSoftHandEmulator`, the simulated
   SoftHand answering the protocol on a pseudo-terminal (MuJoCo is imported only when one is
   built).
@@ -11,6 +13,7 @@
 from __future__ import annotations
 
 from handsdvi.devices.drivers.qb_emulator import QbEmulatorStats, QbFault, QbSoftHandEmulator
+from handsdvi.devices.drivers.qb_hand import QbStationHand
 from handsdvi.devices.drivers.qbrobotics import (
     DEFAULT_BAUDRATE,
     SOFTHAND_POSITION_LIMITS,
@@ -45,6 +48,7 @@ __all__ = [
     "QbProtocolError",
     "QbSoftHandDriver",
     "QbSoftHandEmulator",
+    "QbStationHand",
     "QbTimeoutError",
     "build_packet",
     "checksum",

@@ -260,9 +260,9 @@ class QbSoftHandDriver:
 
     def _write(self, command: int, payload: bytes = b"") -> None:
         s = self._port()
-        s.reset_input_buffer()
         self._parser.reset()
-        try:
+        try:  # a vanished port fails in the flush already (termios.error, OSError)
+            s.reset_input_buffer()
             s.write(build_packet(self.device_id, command, payload))
             s.flush()
         except Exception as e:  # pyserial raises SerialException / SerialTimeoutException
