@@ -13,6 +13,7 @@ import bench_mapping
 import bench_port
 import bench_softhand
 import bench_stations
+import bench_stats
 import bench_synergy
 import bench_teleop
 
@@ -20,7 +21,7 @@ import bench_teleop
 def main() -> None:
     print(f"python {platform.python_version()}, {platform.machine()}, {os.cpu_count()} cores\n")
     rows = bench_synergy.main() + bench_softhand.main() + bench_port.main() + bench_teleop.main()
-    rows += bench_grasp.main() + bench_mapping.main() + bench_stations.main()
+    rows += bench_grasp.main() + bench_mapping.main() + bench_stations.main() + bench_stats.main()
     print("\n| benchmark | median | p99 | baseline median (same run) | ratio |")
     print("|---|---|---|---|---|")
     for r in rows:
