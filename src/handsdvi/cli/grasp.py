@@ -95,7 +95,8 @@ def _softhand(option: str, weight: float) -> tuple[Grasp, np.ndarray]:
     return g, softhand_synergy(g.hand)
 
 
-def _basis(option: str | None, from_file: str | None) -> tuple[SynergyBasis, str]:
+def basis_option(option: str | None, from_file: str | None = None) -> tuple[SynergyBasis, str]:
+    """The human synergies of ``--basis``: SynGrasp's, the fallback, or a basis file."""
     choice = option or from_file or "syngrasp"
     if choice == "syngrasp":
         basis, source = paradigmatic_synergies()
@@ -176,7 +177,7 @@ def analyze(
     else:
         h = _hand(hand)
         g, syn_file = _grasp(grasp, h)
-        b, source = _basis(basis, syn_file)
+        b, source = basis_option(basis, syn_file)
         S = synergy_matrix(b, h)
         hand_doc = {"model": "paradigmatic", "hand_length": h.hand_length, "variant": h.variant}
     k = S.shape[1]

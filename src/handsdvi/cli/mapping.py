@@ -41,24 +41,6 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
-def _basis(choice: str) -> tuple[Any, str]:
-    from handsdvi.grasp import fallback_synergies, paradigmatic_synergies
-
-    if choice == "syngrasp":
-        basis, source = paradigmatic_synergies()
-        if source != "syngrasp":
-            warnings.warn(
-                "../shared not found: using the built-in synthetic synergy basis (set "
-                "HANDSDVI_SHARED for SynGrasp's Santello synergies)",
-                HandsDviWarning,
-                stacklevel=2,
-            )
-        return basis, source
-    if choice == "fallback":
-        return fallback_synergies(), "fallback (synthetic orthonormal basis)"
-    raise DataError(f"--basis: expected 'syngrasp' or 'fallback', got {choice!r}")
-
-
 def _dominance(cmp: Any, force: str) -> dict[str, Any]:
     d = cmp.dominance(force)
     return {
@@ -190,7 +172,9 @@ def compare(
     ] = None,
     kc: Annotated[float, typer.Option(help="Contact stiffness (N/m), both hands.")] = 1000.0,
     kq: Annotated[float, typer.Option(help="Joint stiffness (N m/rad), both hands.")] = 1.0,
-    basis: Annotated[str, typer.Option(help="Human synergies: syngrasp | fallback.")] = "syngrasp",
+    basis: Annotated[
+        str, typer.Option(help="Human synergies: syngrasp, fallback or a basis file (.npz).")
+    ] = "syngrasp",
     method: Annotated[str, typer.Option(help="Force optimiser: auto | socp | qp | lp.")] = "auto",
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
     plot: Annotated[
@@ -209,7 +193,9 @@ def compare(
         raise DataError(f"--method: expected one of {METHODS}, got {method!r}")
     if plot is not None and not plot.is_dir():
         raise DataError(f"--plot: directory {plot} does not exist; create it first")
-    b, source = _basis(basis)
+    from handsdvi.cli.grasp import basis_option
+
+    b, source = basis_option(basis)
     S = np.asarray(b.S)
     if synergies is not None:
         if not 1 <= synergies <= S.shape[1]:
