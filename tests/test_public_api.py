@@ -17,6 +17,8 @@ PACKAGES = [
     "handsdvi.devices.drivers",
     "handsdvi.devices.pneumatic",
     "handsdvi.runtime",
+    "handsdvi.mocap",
+    "handsdvi.stats",
     "handsdvi.sim",
     "handsdvi.grasp",
 ]
