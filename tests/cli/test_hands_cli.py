@@ -18,6 +18,8 @@ FINGERTIPS = {
     "parallel-jaw": 2,
     "three-finger": 3,
     "softhand": 5,
+    "dlr-hit-ii": 4,
+    "first-hand": 5,
     "allegro-right": 4,
     "allegro-left": 4,
     "leap-right": 4,

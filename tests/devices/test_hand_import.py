@@ -29,6 +29,8 @@ BUILTIN_COUNTS = {
     "parallel-jaw": (2, 1, 2),
     "three-finger": (8, 7, 3),
     "softhand": (19, 1, 5),
+    "dlr-hit-ii": (17, 13, 4),
+    "first-hand": (20, 16, 5),
 }
 SHARED_COUNTS = {
     "allegro-right": (16, 16, 4),

@@ -15,6 +15,14 @@ Gravity
     Every hand body gets ``gravcomp="1"``: the hand's own controllers are assumed to hold its
     weight (as servo-hand controllers typically do), so a position target is reached without a
     gravity sag; objects still fall.
+Springs
+    For the same reason a servo compensates the joint springs along its column (a tendon hand's
+    return springs, MJCF ``stiffness`` / ``springref``): with stiffnesses ``K`` and rest angles
+    ``q_s``, the springs' generalised force on ``a_k`` is ``-c_k^T K (C a + d - q_s)``; the
+    servo's bias adds it back, ``k_k a_k + b_k`` with ``k_k = c_k^T K c_k`` and
+    ``b_k = c_k^T K (d - q_s)`` (the columns' cross terms, zero when no joint follows two
+    actuators, are left out), so that a position target is held without a spring sag. Where a
+    drive's torque limit (``actuatorfrcrange``) or a contact stops the servo, the springs act.
 Couplings
     A joint equality per coupled joint, ``q_f - q_f0 = a0 + a1 (q_l - q_l0)`` with ``a1`` the
     multiplier and ``a0`` the offset corrected for the reference posture ``qpos0``, and a stiff
@@ -121,11 +129,27 @@ def servo_gains(inertia: FloatArray, bandwidth_hz: float) -> tuple[FloatArray, F
 
 
 def add_position_servo(
-    spec: Any, mj: Any, name: str, joint: str, kp: float, kv: float, ctrl: Sequence[float]
+    spec: Any,
+    mj: Any,
+    name: str,
+    joint: str,
+    kp: float,
+    kv: float,
+    ctrl: Sequence[float],
+    spring: tuple[float, float] = (0.0, 0.0),
 ) -> None:
-    """Add a position actuator on ``joint`` with gains ``kp``, ``kv`` and range ``ctrl``."""
+    """Add a position actuator on ``joint`` with gains ``kp``, ``kv`` and range ``ctrl``.
+
+    ``spring = (k, b)`` adds ``k q + b`` to its force (the spring compensation of the module
+    docstring, ``q`` the joint's position).
+    """
     act = spec.add_actuator(name=name, target=joint, trntype=mj.mjtTrn.mjTRN_JOINT)
     act.set_to_position(kp=float(kp), kv=float(kv))
+    if spring != (0.0, 0.0):
+        bias = list(act.biasprm)
+        bias[0] += float(spring[1])
+        bias[1] += float(spring[0])
+        act.biasprm = bias
     act.ctrlrange = [float(ctrl[0]), float(ctrl[1])]
     act.ctrllimited = mj.mjtLimited.mjLIMITED_TRUE
 
@@ -288,6 +312,10 @@ def augment_spec(
     mj.mj_fullM(model0, data0, M)
     dofs = [int(model0.jnt_dofadr[k]) for k in hand_jids]
     kp, kv = servo_gains(actuator_inertias(M[np.ix_(dofs, dofs)], C), hf.bandwidth_hz)
+    K = np.array([float(model0.jnt_stiffness[k]) for k in hand_jids])
+    q_s = np.array([float(model0.qpos_spring[model0.jnt_qposadr[k]]) for k in hand_jids])
+    k_spring = np.einsum("jk,j,jk->k", C, K, C)
+    b_spring = C.T @ (K * (d - q_s))
     existing: dict[str, str] = {}
     position_like: dict[str, bool] = {}
     taken_act = {a.name for a in spec.actuators if a.name}
@@ -327,7 +355,11 @@ def augment_spec(
             )
             continue
         an = unique_name(taken_act, j)
-        add_position_servo(spec, mj, an, j, kp[k], kv[k], ctrl[k])
+        # the servo's joint carries a_k: q_j = C[j, k] a_k + d_j
+        row = joints.index(j)
+        c_jk, d_j = float(C[row, k]), float(d[row])
+        spring = (float(k_spring[k]) / c_jk, float(b_spring[k]) - float(k_spring[k]) * d_j / c_jk)
+        add_position_servo(spec, mj, an, j, kp[k], kv[k], ctrl[k], spring)
         act_names.append(an)
     # fingertip sites
     taken_site = {s.name for s in spec.sites if s.name}

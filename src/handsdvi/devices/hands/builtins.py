@@ -23,6 +23,17 @@ fingertips and palm, so they carry no guesses:
     direction ``w = dq/dtheta`` of :class:`~handsdvi.sim.softhand_model.SoftHandParams` (the
     first synergy, seed 004), so ``q = w theta`` without contact; ``servo`` is False (the command
     is a torque, N m).
+``dlr-hit-ii``
+    A DLR/HIT Hand II-like hand (:mod:`.builtin_dlr_hit`, seed 000 slide 5): four identical
+    fingers (thumb, index, middle, ring) with abduction, MCP and PIP flexion and the DIP
+    coupled 1:1 to the PIP, plus the thumb's base joint that swings it into opposition; fingers
+    1.5 times human (70, 40, 30 mm). 17 joints, 13 servos, 4 fingertips.
+``first-hand``
+    "THE First Hand" of seed 000 slides 34-36 (:mod:`.builtin_first_hand`): the paradigmatic
+    hand's kinematics without the middle finger's abduction, intermediate and distal phalanges
+    coupled, two palm joints (thenar, carrying the thumb, and hypothenar, carrying ring and
+    little) that close the palm, a torsion spring on every joint. 20 joints, 16 servos, 5
+    fingertips.
 
 Named shared hands: ``allegro-right``, ``allegro-left``, ``leap-right``, ``schunk-svh-right``,
 ``schunk-svh-left``, ``barrett`` (the URDFs of ``../shared/hands``, when that folder exists).
@@ -40,6 +51,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from handsdvi._shared import shared_dir
+from handsdvi.devices.hands.builtin_dlr_hit import dlr_hit_mjcf
+from handsdvi.devices.hands.builtin_first_hand import first_hand_mjcf
 from handsdvi.devices.hands.handfile import HandFile, hand_file_from_dict
 from handsdvi.devices.hands.load import Transmission, _mujoco, _parse, build_hand, load_hand
 from handsdvi.devices.hands.model import ImportedHand
@@ -259,10 +272,19 @@ _GENERATORS: Mapping[str, Callable[[], tuple[str, dict[str, Any]]]] = MappingPro
         "paradigmatic": _paradigmatic_mjcf,
         "parallel-jaw": _parallel_jaw_mjcf,
         "three-finger": _three_finger_mjcf,
+        "dlr-hit-ii": dlr_hit_mjcf,
+        "first-hand": first_hand_mjcf,
     }
 )
 
-BUILTIN_HANDS: tuple[str, ...] = ("paradigmatic", "parallel-jaw", "three-finger", "softhand")
+BUILTIN_HANDS: tuple[str, ...] = (
+    "paradigmatic",
+    "parallel-jaw",
+    "three-finger",
+    "softhand",
+    "dlr-hit-ii",
+    "first-hand",
+)
 """Names accepted by :func:`builtin_hand`."""
 
 
