@@ -31,6 +31,7 @@ from handsdvi.runtime.messages import MessageType, encode, message_size
 from handsdvi.runtime.stations import MasterStation, SlaveStation
 from handsdvi.sim.operator import Grasp, GraspIntent, profile_for_user
 from handsdvi.sim.operator_calibration import calibrate_operator
+from handsdvi.sim.softhand_scenarios import identified_model, make_rig
 from handsdvi.sim.teleop import MasterSide
 from handsdvi.synergy.calibration import save_calibration
 
@@ -92,13 +93,14 @@ def main() -> list[str]:
     cal = calibrate_operator(PROFILE, "simplified", "hglove")
     clock = SimulatedClock()
     a, b = InProcessLink.pair(clock)
-    master, slave = _master(a, clock, cal), SlaveStation(b, clock)
+    rig = make_rig(None, identified_model())
+    master, slave = _master(a, clock, cal), SlaveStation(b, clock, hand=rig)
     for k in range(1500):  # the operator closes; the hand follows
         master.step(k, k * 1e-3)
         slave.step(k, k * 1e-3)
         clock.advance(1e-3)
     ours = measure("SlaveStation.step", _stepper(slave, clock, a), calls=3000)
-    hand = measure("SoftHand step alone", _stepper(slave.hand.slave, clock, a), calls=3000)
+    hand = measure("SoftHand step alone", _stepper(rig.slave, clock, a), calls=3000)
     ours_m = measure("MasterStation.step", _stepper(master, clock), calls=3000)
     side = master.side
     state = (master.tau_int, master.u_s)
