@@ -721,3 +721,28 @@ def test_west_hogan_vaf_is_2d() -> None:
     assert d.X.shape == (23, 7)
     with pytest.raises(DataError, match="no subject axis"):
         read_dataset(p, subject=1)
+
+
+def test_read_variable_takes_the_one_array_or_cell_array(tmp_path: Path) -> None:
+    from handsdvi.io import read_variable
+
+    one = tmp_path / "one.mat"
+    scipy.io.savemat(one, {"X": np.arange(6.0).reshape(2, 3)})
+    data, kind, source = read_variable(one)
+    assert kind == "array" and data.shape == (2, 3) and "'X'" in source
+    cells = np.empty((1, 2), dtype=object)
+    cells[0, 0], cells[0, 1] = np.ones((3, 2)), np.zeros((4, 2))
+    cell = tmp_path / "cell.mat"
+    scipy.io.savemat(cell, {"C": cells})
+    data, kind, _ = read_variable(cell)
+    assert kind == "cell" and data.shape == (1, 2) and data[0, 1].shape == (4, 2)
+    two = tmp_path / "two.mat"
+    scipy.io.savemat(two, {"A": np.ones(3), "B": np.ones(2)})
+    with pytest.raises(DataError, match="expected exactly one numeric or cell array, found A"):
+        read_variable(two)
+    csv = tmp_path / "x.csv"
+    csv.write_text("a,b\n1,2\n")
+    with pytest.raises(DataError, match="got a CSV file"):
+        read_variable(csv)
+    with pytest.raises(DataError, match="not found|does not exist"):
+        read_variable(tmp_path / "missing.mat")

@@ -8,7 +8,7 @@ from handsdvi.io.graspit import (
     load_eigengrasps,
     read_eigengrasp_file,
 )
-from handsdvi.io.readers import Dataset, list_keys, read_dataset
+from handsdvi.io.readers import Dataset, list_keys, read_dataset, read_variable
 from handsdvi.io.syngrasp import load_syngrasp_synergies
 
 __all__ = [
@@ -20,4 +20,5 @@ __all__ = [
     "load_syngrasp_synergies",
     "read_dataset",
     "read_eigengrasp_file",
+    "read_variable",
 ]

@@ -50,7 +50,7 @@ from handsdvi.io._formats import (
     read_csv_header,
 )
 
-__all__ = ["Dataset", "list_keys", "read_dataset"]
+__all__ = ["Dataset", "list_keys", "read_dataset", "read_variable"]
 
 _EXTENSIONS = (".mat", ".csv", ".npz")
 _SHOW = 5  # how many row indices / names an error message lists
@@ -148,6 +148,40 @@ def list_keys(path: str | os.PathLike[str]) -> list[str]:
         return list(read_csv_header(p))
     with open_container(p, ext) as container:
         return _numeric_keys(container)
+
+
+def read_variable(path: str | os.PathLike[str]) -> tuple[np.ndarray, str, str]:
+    """The one numeric array or cell array of a ``.mat`` / ``.npz`` file, read once, as stored.
+
+    For layouts :func:`read_dataset` does not select from (a whole subjects x objects cell array
+    at once, say); the caller validates what it takes out.
+
+    Returns
+    -------
+    data : ndarray
+        The array (a cell array as an object array of arrays).
+    kind : {"array", "cell"}
+    source : str
+        ``"<path> (<format>), key '<name>'"``, for messages.
+
+    Raises
+    ------
+    DataError
+        A missing or unreadable file, a CSV file, or not exactly one numeric or cell array.
+    """
+    p, ext = _check_path(path)
+    if ext == ".csv":
+        raise DataError(f"{p}: expected a .mat or .npz file holding one array, got a CSV file")
+    with open_container(p, ext) as container:
+        usable = [v for v in container.variables.values() if v.kind in ("array", "cell")]
+        if len(usable) != 1:
+            listed = ", ".join(f"{v.name} ({v.what})" for v in usable) or "none"
+            raise DataError(
+                f"{p}: expected exactly one numeric or cell array, found {listed}; save the "
+                "recordings alone in one file"
+            )
+        var = usable[0]
+        return np.asarray(var.load()), var.kind, f"{p} ({container.label}), key {var.name!r}"
 
 
 def read_dataset(

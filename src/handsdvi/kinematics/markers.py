@@ -119,6 +119,8 @@ __all__ = [
     "MARKER_NAMES",
     "SOFT_JOINT_NAMES",
     "MarkerSite",
+    "angle_between",
+    "dot_rows",
     "joint_angles_from_markers",
     "marker_positions",
 ]
@@ -294,18 +296,19 @@ def _unit(v: FloatArray, what: str) -> FloatArray:
     return u
 
 
-def _dot(u: FloatArray, v: FloatArray) -> FloatArray:
+def dot_rows(u: FloatArray, v: FloatArray) -> FloatArray:
+    """Row-wise dot products of (..., 3) arrays."""
     out: FloatArray = np.einsum("...i,...i->...", u, v)
     return out
 
 
-def _angle(u: FloatArray, v: FloatArray) -> FloatArray:
+def angle_between(u: FloatArray, v: FloatArray) -> FloatArray:
     """Unsigned angle (rad) between unit vectors: eq. 16 / 18's ``acos(u . v)``.
 
     Computed as ``atan2(|u x v|, u . v)``, the same angle, which keeps full precision near 0
     and 180 degrees where ``acos`` loses half the digits.
     """
-    out: FloatArray = np.arctan2(np.linalg.norm(np.cross(u, v), axis=-1), _dot(u, v))
+    out: FloatArray = np.arctan2(np.linalg.norm(np.cross(u, v), axis=-1), dot_rows(u, v))
     return out
 
 
@@ -314,7 +317,7 @@ def _elevation(u: FloatArray, n: FloatArray) -> FloatArray:
 
     ``asin(u . n)``, computed as ``atan2(u . n, |u x n|)`` (the same angle, precise near 90).
     """
-    out: FloatArray = np.arctan2(_dot(u, n), np.linalg.norm(np.cross(u, n), axis=-1))
+    out: FloatArray = np.arctan2(dot_rows(u, n), np.linalg.norm(np.cross(u, n), axis=-1))
     return out
 
 
@@ -382,9 +385,9 @@ def joint_angles_from_markers(markers: ArrayLike) -> FloatArray:
     dist = _unit(_vec(M, "T6", "T5"), "thumb distal phalanx vector T6 - T5")
     hinge = _unit(_vec(M, "W", "D1"), "palm long axis W - D1")
     n2 = _unit(np.cross(hinge, meta), "plane II normal (W - D1) x (T2 - T1)")
-    s[..., 0] = _angle(n1, n2)
-    s[..., 1] = _angle(meta, prox)
-    s[..., 2] = _angle(prox, dist)
+    s[..., 0] = angle_between(n1, n2)
+    s[..., 1] = angle_between(meta, prox)
+    s[..., 2] = angle_between(prox, dist)
     # Fingers: eq. 17 (MCP), eq. 16 (PIP), DIP = 2/3 PIP.
     for k, f in enumerate(_FINGERS):
         c = _LETTER[f]
@@ -392,7 +395,7 @@ def joint_angles_from_markers(markers: ArrayLike) -> FloatArray:
         u2 = _unit(_vec(M, f"{c}3", f"{c}2"), f"{f} middle vector {c}3 - {c}2")
         j = 3 + 3 * k
         s[..., j] = _elevation(u1, n1)
-        s[..., j + 1] = _angle(u1, u2)
+        s[..., j + 1] = angle_between(u1, u2)
         s[..., j + 2] = DIP_PIP_RATIO * s[..., j + 1]
     out: FloatArray = np.degrees(s)
     return out

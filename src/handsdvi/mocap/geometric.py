@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from handsdvi.errors import DataError
 from handsdvi.kinematics import ParadigmaticHand
-from handsdvi.kinematics.markers import _angle, _dot
+from handsdvi.kinematics.markers import angle_between, dot_rows
 from handsdvi.mocap.layout import MarkerLayout
 
 __all__ = ["forward_fill", "geometric_angles"]
@@ -67,7 +67,7 @@ def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
 
 def _signed(u1: FloatArray, u2: FloatArray, axis: FloatArray) -> FloatArray:
     """Angle from ``u1`` to ``u2`` about ``axis`` (all unit): eq. 16 with a sign."""
-    out: FloatArray = np.arctan2(_dot(_cross(u1, u2), axis), _dot(u1, u2))
+    out: FloatArray = np.arctan2(dot_rows(_cross(u1, u2), axis), dot_rows(u1, u2))
     return out
 
 
@@ -161,9 +161,9 @@ def geometric_angles(layout: MarkerLayout, frames: ArrayLike, hold: bool = True)
         # Thumb.
         meta, prox, dist = U[:, 0, 0], U[:, 0, 1], U[:, 0, 2]
         n2 = _unit(_cross(hinge, meta))
-        rot = _angle(n1, n2) * np.sign(_dot(meta, n1))  # eq. 18, signed
+        rot = angle_between(n1, n2) * np.sign(dot_rows(meta, n1))  # eq. 18, signed
         out[:, 0] = rot
-        out[:, 1] = _angle(hinge, meta) - _THUMB_ANGLE  # eq. 16 against the palm axis
+        out[:, 1] = angle_between(hinge, meta) - _THUMB_ANGLE  # eq. 16 against the palm axis
         # Frame 1 of the thumb: x = meta, z = rot_x(T_ROT) e_z of the palm (hinge, y, n1).
         y_palm = _cross(n1, hinge)
         z1 = np.cos(rot)[:, None] * n1 - np.sin(rot)[:, None] * y_palm
@@ -181,10 +181,10 @@ def geometric_angles(layout: MarkerLayout, frames: ArrayLike, hold: bool = True)
             nominal = math.sin(_FAN[k]) * long_axis - math.cos(_FAN[k]) * y_long
             a = np.zeros_like(u1)
             for cand in (_cross(u1, n1), _cross(u1, u2), _cross(u2, u3)):
-                a += np.nan_to_num(cand * np.sign(_dot(cand, nominal))[:, None])  # hidden: 0
+                a += np.nan_to_num(cand * np.sign(dot_rows(cand, nominal))[:, None])  # hidden: 0
             a = _unit(a) + 0.0 * u1  # NaN when the proximal segment is hidden
             x1 = _unit(_cross(n1, a))  # the finger's direction in plane I
-            in_plane = np.arctan2(_dot(_cross(long_axis, x1), n1), _dot(long_axis, x1))
+            in_plane = np.arctan2(dot_rows(_cross(long_axis, x1), n1), dot_rows(long_axis, x1))
             out[:, c] = _ABD_SIGN[k] * (in_plane - _FAN[k])
             out[:, c + 1] = _signed(x1, u1, a)  # eq. 17's elevation, continued past 90 deg
             out[:, c + 2] = _signed(u1, u2, a)  # eq. 16, signed

@@ -29,8 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from handsdvi.errors import DataError, HandsDviWarning
-from handsdvi.io import Dataset
-from handsdvi.io._formats import open_container
+from handsdvi.io import Dataset, read_variable
 from handsdvi.kinematics import CYBERGLOVE_JOINTS
 
 __all__ = [
@@ -230,20 +229,6 @@ def _mat_path(path: str | os.PathLike[str], what: str) -> Path:
     return p
 
 
-def _one_variable(p: Path) -> tuple[np.ndarray, str, str]:
-    """The file's one numeric array or cell array: (data, kind, description)."""
-    with open_container(p, p.suffix.lower()) as container:
-        usable = [v for v in container.variables.values() if v.kind in ("array", "cell")]
-        if len(usable) != 1:
-            listed = ", ".join(f"{v.name} ({v.what})" for v in usable) or "none"
-            raise DataError(
-                f"{p}: expected exactly one numeric or cell array, found {listed}; save the "
-                "recordings alone in one file"
-            )
-        var = usable[0]
-        return np.asarray(var.load()), var.kind, f"{p} ({container.label}), key {var.name!r}"
-
-
 def _times_path(path: Path) -> Path:
     name = path.name
     if name.startswith("X_"):
@@ -303,8 +288,8 @@ def load_reaches(
     """
     p = _mat_path(path, "trajectories")
     tp = _mat_path(times if times is not None else _times_path(p), "time stamps")
-    C, kind, source = _one_variable(p)
-    Ct, kind_t, source_t = _one_variable(tp)
+    C, kind, source = read_variable(p)
+    Ct, kind_t, source_t = read_variable(tp)
     for arr, kd, what in ((C, kind, source), (Ct, kind_t, source_t)):
         if kd != "cell" or arr.ndim != 2:
             raise DataError(
@@ -391,7 +376,7 @@ def load_postures(
         finite postures (a subject with no data).
     """
     p = _mat_path(path, "postures")
-    A, kind, source = _one_variable(p)
+    A, kind, source = read_variable(p)
     per: list[np.ndarray] = []
     if kind == "array":
         if A.ndim != 3:
