@@ -30,7 +30,7 @@ def _storm(every: int):  # type: ignore[no-untyped-def]
 def test_interleaved_nans_are_refused_and_the_rest_obeyed() -> None:
     clock = SimulatedClock()
     a, b = InProcessLink.pair(clock)
-    src, slave = CommandSource(a, clock, _storm(2)), SlaveStation(b, clock)
+    src, slave = CommandSource(a, clock, _storm(2)), SlaveStation(b, clock, passivity="off")
     run(clock, [src, slave], 0, 1.0)
     (reason,) = slave.report()["rejected"]
     assert "non-finite" in reason and slave.report()["rejected"][reason] == 500
@@ -41,7 +41,7 @@ def test_interleaved_nans_are_refused_and_the_rest_obeyed() -> None:
 def test_a_nan_storm_is_silence_to_the_watchdog() -> None:
     clock = SimulatedClock()
     a, b = InProcessLink.pair(clock)
-    src, slave = CommandSource(a, clock, _storm(0)), SlaveStation(b, clock)
+    src, slave = CommandSource(a, clock, _storm(0)), SlaveStation(b, clock, passivity="off")
     run(clock, [src, slave], 0, 0.8)
     (ev,) = slave.events
     assert "watchdog" in ev["reason"] and ev["t"] == pytest.approx(0.3 + 0.05, abs=2e-3)

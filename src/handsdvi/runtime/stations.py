@@ -38,7 +38,10 @@ power is ``-tau_int theta_ref_dot`` (the hand's interaction torque against the m
 reference's velocity, ``theta_ref = q_closed u_ref``), and its parallel controller shortens the
 reference's step. ``passivity``: ``"tdpa"`` (default), ``"observe"`` (the same books, nothing
 changed: the loop without the controller) or ``"off"`` (no books; ``e_in`` 0). A peer restart
-resets the books (both ends start from zero energy). The units differ on the two ends (N m
+resets the books (both ends start from zero energy). A master that runs no port sends
+``e_in`` 0 and so leaves the slave no energy to put out: the hand would not close on anything;
+the slave logs this once (after 1 s of a controller acting on no remote energy), and such a
+master is run against a slave with ``passivity="off"``. The units differ on the two ends (N m
 and rad at the motor, N and m at the fingertips): each end's energy is physical (J), and the
 port's force and position scalings are part of the master (a constant power scaling outside
 the channel).
@@ -325,6 +328,7 @@ class SlaveStation(_Station):
         self.target: float | None = None  # the newest valid closure command
         self._steady_since: float | None = None  # valid commands again after a trip, since
         self._tau_int = 0.0
+        self._starved = 0  # periods the TDPA port acted with no remote energy at all
         self._z = np.zeros(1)  # the synergy force field: the SoftHand sends tau_int instead
         self._last_valid: float | None = None
         if hand is None:
@@ -390,6 +394,14 @@ class SlaveStation(_Station):
                 scale = hand.q_closed / self.dt
                 v = self.tdpa.admittance(-self._tau_int, step * scale, 0.0, self._act)
                 step = v / scale
+                if self.tdpa.acting and self.tdpa.e_in_remote == 0.0:
+                    self._starved += 1
+                    if self._starved == round(1.0 / self.dt):
+                        logger.warning(
+                            "slave station: the master sends no passivity energy (e_in 0) and "
+                            "the TDPA port has held the hand back for 1 s; give the master a "
+                            "port, or run this slave with passivity off (--passivity off)"
+                        )
             hand.command(ref + step)
         elif self._books:
             self.tdpa.admittance(-self._tau_int, 0.0, 0.0, False)  # no motion: no power
