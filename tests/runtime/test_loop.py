@@ -26,10 +26,14 @@ def test_an_absolute_schedule_with_misses_counted() -> None:
     assert st.overruns == 2
     assert st.late_starts == 2 and st.deadline_miss_ratio == pytest.approx(0.02)
     assert st.lateness_hist == (98, 0, 1, 1)
-    assert st.slack.min() == pytest.approx(1e-3 - 2.5e-3)
+    assert st.slack.min == pytest.approx(1e-3 - 2.5e-3)
     assert st.achieved_rate_hz == pytest.approx(1000.0, rel=0.02)
     j = st.as_json()
-    assert j["steps"] == 100 and j["overruns"] == 2 and j["dt_ms"]["p50"] == pytest.approx(1.0)
+    assert (
+        j["steps"] == 100
+        and j["overruns"] == 2
+        and j["dt_ms"]["p50"] == pytest.approx(1.0, abs=0.005)
+    )
 
 
 def test_a_long_stall_drops_periods_instead_of_bursting() -> None:
@@ -67,4 +71,22 @@ def test_the_real_clock_runs_the_schedule() -> None:
     # correctness only (timing belongs to benchmarks): every period ran in order or, if the
     # machine stalled the process for more than 3 periods, was counted as skipped
     st = FixedRateLoop(1000.0).run(lambda k, t: None, n_steps=50)
-    assert st.steps + st.skipped == 50 and st.dt.size == st.steps - 1 and np.all(st.dt > 0)
+    assert st.steps + st.skipped == 50 and st.dt.n == st.steps - 1 and st.dt.min > 0
+
+
+def test_spread_percentiles_within_a_bin_in_constant_memory() -> None:
+    from handsdvi.runtime.loop import Spread
+
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.normal(1e-3, 1e-4, 50_000), [-0.5, 0.02]])  # and two outliers
+    sp = Spread(0.0, 1e-2, 2000)  # 5 us bins
+    for v in x:
+        sp.add(float(v))
+    assert sp.n == x.size and len(sp.hist) == 2002
+    assert (sp.min, sp.max) == (x.min(), x.max()) and sp.mean == pytest.approx(x.mean())
+    for p in (1.0, 50.0, 99.0):
+        assert abs(sp.percentile(p) - np.percentile(x, p)) <= 5e-6
+    assert sp.percentile(0.0) == x.min() and sp.percentile(100.0) == x.max()
+    assert Spread(0.0, 1.0).percentile(50.0) == 0.0
+    with pytest.raises(DataError, match="expected lo < hi"):
+        Spread(1.0, 0.0)

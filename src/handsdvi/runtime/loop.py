@@ -15,11 +15,14 @@ than ``late_tolerance`` after its due time: a deadline miss), a histogram of the
 lateness in fractions of ``T`` (bins ``[0, 0.1)``, ``[0.1, 0.5)``, ``[0.5, 1)``, ``[1, inf)``),
 skipped periods (a loop that fell more than ``max_behind`` periods behind drops the periods
 gone by instead of bursting through them: a controller wants its periods evenly spaced),
-and the process CPU time over the run.
+and the process CPU time over the run. The per-period figures (``dt``, slack) are kept in
+constant memory (:class:`Spread`: count, exact minimum, maximum and mean, percentiles from a
+histogram): a station runs for hours, and one float a period is 29 MB an hour.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -31,7 +34,7 @@ from numpy.typing import NDArray
 from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 
-__all__ = ["Clock", "FixedRateLoop", "LoopStats", "MonotonicClock", "SimulatedClock"]
+__all__ = ["Clock", "FixedRateLoop", "LoopStats", "MonotonicClock", "SimulatedClock", "Spread"]
 
 FloatArray = NDArray[np.float64]
 
@@ -86,6 +89,62 @@ class SimulatedClock:
         self.t += max(0.0, float(dt))
 
 
+class Spread:
+    """The distribution of a per-period quantity in constant memory.
+
+    Count, exact minimum, maximum and mean; percentiles from ``bins`` equal bins over
+    ``[lo, hi)`` (to within ``(hi - lo) / bins``; values outside go to the end bins, whose
+    percentiles are clamped to the exact minimum and maximum).
+    """
+
+    def __init__(self, lo: float, hi: float, bins: int = 2000) -> None:
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and bins >= 1):
+            raise DataError(f"Spread: expected lo < hi and bins >= 1, got {lo}, {hi}, {bins}")
+        self.lo, self.hi, self.bins = float(lo), float(hi), int(bins)
+        self._scale = self.bins / (self.hi - self.lo)
+        self.hist = [0] * (self.bins + 2)  # [below lo, bins..., at or above hi]
+        self.n = 0
+        self.min, self.max = math.inf, -math.inf
+        self._sum = 0.0
+
+    def add(self, x: float) -> None:
+        """Count one value (constant time and memory)."""
+        self.n += 1
+        self._sum += x
+        if x < self.min:
+            self.min = x
+        if x > self.max:
+            self.max = x
+        if x < self.lo:
+            self.hist[0] += 1
+        elif x >= self.hi:
+            self.hist[-1] += 1
+        else:
+            self.hist[1 + min(self.bins - 1, int((x - self.lo) * self._scale))] += 1
+
+    @property
+    def mean(self) -> float:
+        """The mean (0 when empty)."""
+        return self._sum / self.n if self.n else 0.0
+
+    def percentile(self, p: float) -> float:
+        """The ``p`` th percentile (0-100), from the histogram (0 when empty)."""
+        if not self.n:
+            return 0.0
+        rank = p / 100.0 * (self.n - 1)
+        acc = 0
+        for i, c in enumerate(self.hist):
+            if acc + c > rank:
+                if i == 0:
+                    return self.min
+                if i == self.bins + 1:
+                    return self.max
+                v = self.lo + (i - 1 + (rank - acc + 0.5) / c) / self._scale
+                return min(max(v, self.min), self.max)
+            acc += c
+        return self.max
+
+
 @dataclass
 class LoopStats:
     """What one run of the loop measured (module docstring)."""
@@ -93,8 +152,8 @@ class LoopStats:
     rate_hz: float
     steps: int = 0
     duration: float = 0.0
-    dt: FloatArray = field(default_factory=lambda: np.zeros(0))
-    slack: FloatArray = field(default_factory=lambda: np.zeros(0))
+    dt: Spread = field(default_factory=lambda: Spread(0.0, 1.0))
+    slack: Spread = field(default_factory=lambda: Spread(-1.0, 1.0))
     overruns: int = 0
     late_starts: int = 0
     skipped: int = 0
@@ -119,15 +178,14 @@ class LoopStats:
         slack_ms, lateness_hist, cpu_ratio``.
         """
 
-        def pct(x: FloatArray) -> dict[str, float]:
-            if not x.size:
+        def pct(x: Spread) -> dict[str, float]:
+            if not x.n:
                 return {"p50": 0.0, "p99": 0.0, "max": 0.0, "min": 0.0}
-            p50, p99 = np.percentile(x, [50, 99])
             return {
-                "p50": 1e3 * float(p50),
-                "p99": 1e3 * float(p99),
-                "max": 1e3 * float(x.max()),
-                "min": 1e3 * float(x.min()),
+                "p50": 1e3 * x.percentile(50.0),
+                "p99": 1e3 * x.percentile(99.0),
+                "max": 1e3 * x.max,
+                "min": 1e3 * x.min,
             }
 
         return {
@@ -215,8 +273,9 @@ class FixedRateLoop:
         limit = min(limits)
         T, clock = self.period, self.clock
         busy = bool(getattr(clock, "busy_wait", False))
-        starts = np.empty(limit)
-        slack = np.empty(limit)
+        dts = Spread(0.0, 10.0 * T)  # 5 us bins at 1 kHz
+        slack = Spread(-10.0 * T, T)
+        last_start: float | None = None
         hist = [0, 0, 0, 0]
         overruns = late = skipped = 0
         cpu0 = time.process_time()
@@ -225,7 +284,9 @@ class FixedRateLoop:
         while k < limit:
             due = t0 + k * T
             start = clock.now()
-            starts[i] = start
+            if last_start is not None:
+                dts.add(start - last_start)
+            last_start = start
             lateness = (start - due) / T
             hist[min(3, int(np.searchsorted(LATENESS_BINS, lateness, side="right")) - 1)] += 1
             if lateness > self.late_tolerance:
@@ -233,7 +294,7 @@ class FixedRateLoop:
             done = step(k, due)
             end = clock.now()
             nxt = due + T
-            slack[i] = nxt - end
+            slack.add(nxt - end)
             if end > nxt:
                 overruns += 1
             k += 1
@@ -258,8 +319,8 @@ class FixedRateLoop:
             rate_hz=self.rate_hz,
             steps=i,
             duration=t_end - t0,
-            dt=np.diff(starts[:i]),
-            slack=slack[:i],
+            dt=dts,
+            slack=slack,
             overruns=overruns,
             late_starts=late,
             skipped=skipped,
