@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import heapq
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -40,6 +39,7 @@ import numpy as np
 from handsdvi._checks import check_float
 from handsdvi.errors import DataError
 from handsdvi.runtime.keys import TlsIdentity
+from handsdvi.runtime.spread import Spread
 
 __all__ = [
     "LATENCY_BINS",
@@ -58,8 +58,6 @@ LATENCY_BINS = 512
 """Geometric latency bins of :class:`ChannelStats` between 1 us and 10 s (3.2 % wide)."""
 SEQ_WINDOW = 4096
 """Sequence numbers within which :class:`ChannelStats` recognises a duplicate."""
-_LAT_LO, _LAT_HI = 1e-6, 10.0
-_LAT_STEP = math.log(_LAT_HI / _LAT_LO) / LATENCY_BINS
 
 
 class Link(Protocol):
@@ -335,8 +333,7 @@ class ChannelStats:
         self.duplicates = 0
         self.reordered = 0
         self.stale = 0
-        self.hist = [0] * (LATENCY_BINS + 2)  # [below 1 us, bins..., above 10 s]
-        self.lat_min, self.lat_max = math.inf, -math.inf
+        self.latency = Spread(1e-6, 10.0, LATENCY_BINS, log=True)  # s
         self._first: int | None = None
         self._highest = -1
         self._slots = [-1] * SEQ_WINDOW  # the sequence number last seen in each slot
@@ -365,32 +362,16 @@ class ChannelStats:
             self.reordered += 1
         if seq > self._highest:
             self._highest = seq
-        lat = recv_time - (send_time - self.offset)
-        self.lat_min = min(self.lat_min, lat)
-        self.lat_max = max(self.lat_max, lat)
-        if lat < _LAT_LO:
-            self.hist[0] += 1
-        else:
-            self.hist[min(LATENCY_BINS + 1, 1 + int(math.log(lat / _LAT_LO) / _LAT_STEP))] += 1
+        self.latency.add(recv_time - (send_time - self.offset))
+
+    @property
+    def hist(self) -> list[int]:
+        """The latency histogram's counts (constant length)."""
+        return self.latency.hist
 
     def percentile(self, p: float) -> float:
         """The ``p`` th percentile (0-100) of the latency (s), from the histogram."""
-        n = self.received
-        if not n:
-            return 0.0
-        rank = p / 100.0 * (n - 1)
-        acc = 0
-        for i, c in enumerate(self.hist):
-            if acc + c > rank:
-                if i == 0:
-                    return self.lat_min
-                if i == LATENCY_BINS + 1:
-                    return self.lat_max
-                frac = (rank - acc + 0.5) / c  # within the bin, geometrically
-                v = _LAT_LO * math.exp(_LAT_STEP * (i - 1 + frac))
-                return min(max(v, self.lat_min), self.lat_max)
-            acc += c
-        return self.lat_max
+        return self.latency.percentile(p)
 
     @property
     def expected(self) -> int:
@@ -416,6 +397,6 @@ class ChannelStats:
             "latency_ms": {
                 "p50": ms * self.percentile(50.0),
                 "p99": ms * self.percentile(99.0),
-                "max": ms * self.lat_max if self.received else 0.0,
+                "max": ms * self.latency.max if self.received else 0.0,
             },
         }

@@ -16,13 +16,12 @@ lateness in fractions of ``T`` (bins ``[0, 0.1)``, ``[0.1, 0.5)``, ``[0.5, 1)``,
 skipped periods (a loop that fell more than ``max_behind`` periods behind drops the periods
 gone by instead of bursting through them: a controller wants its periods evenly spaced),
 and the process CPU time over the run. The per-period figures (``dt``, slack) are kept in
-constant memory (:class:`Spread`: count, exact minimum, maximum and mean, percentiles from a
-histogram): a station runs for hours, and one float a period is 29 MB an hour.
+constant memory (:class:`~handsdvi.runtime.spread.Spread`: count, exact minimum, maximum and
+mean, percentiles from a histogram): a station runs for hours.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -33,6 +32,7 @@ from numpy.typing import NDArray
 
 from handsdvi._checks import check_float
 from handsdvi.errors import DataError
+from handsdvi.runtime.spread import Spread
 
 __all__ = ["Clock", "FixedRateLoop", "LoopStats", "MonotonicClock", "SimulatedClock", "Spread"]
 
@@ -87,62 +87,6 @@ class SimulatedClock:
     def advance(self, dt: float) -> None:
         """Let ``dt`` seconds pass (a step's own duration)."""
         self.t += max(0.0, float(dt))
-
-
-class Spread:
-    """The distribution of a per-period quantity in constant memory.
-
-    Count, exact minimum, maximum and mean; percentiles from ``bins`` equal bins over
-    ``[lo, hi)`` (to within ``(hi - lo) / bins``; values outside go to the end bins, whose
-    percentiles are clamped to the exact minimum and maximum).
-    """
-
-    def __init__(self, lo: float, hi: float, bins: int = 2000) -> None:
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and bins >= 1):
-            raise DataError(f"Spread: expected lo < hi and bins >= 1, got {lo}, {hi}, {bins}")
-        self.lo, self.hi, self.bins = float(lo), float(hi), int(bins)
-        self._scale = self.bins / (self.hi - self.lo)
-        self.hist = [0] * (self.bins + 2)  # [below lo, bins..., at or above hi]
-        self.n = 0
-        self.min, self.max = math.inf, -math.inf
-        self._sum = 0.0
-
-    def add(self, x: float) -> None:
-        """Count one value (constant time and memory)."""
-        self.n += 1
-        self._sum += x
-        if x < self.min:
-            self.min = x
-        if x > self.max:
-            self.max = x
-        if x < self.lo:
-            self.hist[0] += 1
-        elif x >= self.hi:
-            self.hist[-1] += 1
-        else:
-            self.hist[1 + min(self.bins - 1, int((x - self.lo) * self._scale))] += 1
-
-    @property
-    def mean(self) -> float:
-        """The mean (0 when empty)."""
-        return self._sum / self.n if self.n else 0.0
-
-    def percentile(self, p: float) -> float:
-        """The ``p`` th percentile (0-100), from the histogram (0 when empty)."""
-        if not self.n:
-            return 0.0
-        rank = p / 100.0 * (self.n - 1)
-        acc = 0
-        for i, c in enumerate(self.hist):
-            if acc + c > rank:
-                if i == 0:
-                    return self.min
-                if i == self.bins + 1:
-                    return self.max
-                v = self.lo + (i - 1 + (rank - acc + 0.5) / c) / self._scale
-                return min(max(v, self.min), self.max)
-            acc += c
-        return self.max
 
 
 @dataclass
