@@ -1,10 +1,11 @@
 """Benchmark of the closed bilateral loop (issue 5): one 1 ms step of the whole session.
 
 Operator (finger impedance), worn master (IK, encoders, rendering), synergy port (impedance
-law), SoftHand (motor loop, observer, MuJoCo), in contact with an 8 cm ball. Target: >= 5x real
-time (median step <= 200 us). Measured with the haptic side at 1 kHz and at 500 Hz (the SoftHand
-always at 1 kHz). Baseline, same run: the SoftHand's own 1 kHz step (motor loop + MuJoCo)
-alone, the floor of any closed loop.
+law), a slave (the SoftHand: motor loop, observer, MuJoCo; the Allegro hand: servos, joint
+observer, MuJoCo), in contact with an 8 cm ball. Target: >= 5x real
+time (median step <= 200 us). Measured with the haptic side at 1 kHz and at 500 Hz (the slave
+always at 1 kHz). Baseline, same run: the slave's own 1 kHz step alone, the floor of any closed
+loop.
 
 A second figure is the loop a deployment runs, without the simulated person: the master's
 encoder readings (recorded from the session) go in, and master reading, port (both channels),
@@ -24,11 +25,13 @@ from handsdvi.humans.operator import Grasp, GraspIntent, OperatorProfile
 from handsdvi.teleop.bilateral import TeleopSession
 
 
-def _session(master: str, decimation: int) -> tuple[TeleopSession, np.ndarray]:
+def _session(
+    master: str, decimation: int, hand: str = "softhand"
+) -> tuple[TeleopSession, np.ndarray]:
     prof = OperatorProfile("bench", 0.09)
     cal = calibrate_operator(prof, "simplified", master)
     ball = ObjectSpec("sphere", (0.04,))
-    s = TeleopSession(cal, prof, "impedance", master, ball, haptic_decimation=decimation)
+    s = TeleopSession(cal, prof, "impedance", master, ball, haptic_decimation=decimation, hand=hand)
     g = GraspIntent(prof, [Grasp(1.0)], 1.5, 10.0, 0.0, 0.0)
     s.settle(g(0.0))
     for k in range(2000):  # close on the ball: the rest runs in contact
@@ -38,13 +41,16 @@ def _session(master: str, decimation: int) -> tuple[TeleopSession, np.ndarray]:
 
 def _control_loop(s: TeleopSession, n: int = 500) -> functools.partial[None]:
     """One step of the loop without the simulated person, replaying recorded encoders."""
+    assert s.operator is not None and s.worn is not None
     readings = []
     q = s.operator.q.copy()
     for _ in range(n):
         s.step(q)
         readings.append(s.master.read().q)
     k = [0]
-    master, port, slave, loop = s.master, s.port, s.rig.slave, s.rig.loop
+    master, port, slave = s.worn.master, s.port, s.slave
+    scale = np.array(slave.z_scale, dtype=float)
+    z = np.zeros(slave.k)
 
     def step() -> None:
         master.set_encoders(readings[k[0] % n])
@@ -52,7 +58,8 @@ def _control_loop(s: TeleopSession, n: int = 500) -> functools.partial[None]:
         m = master.read()
         slave.command(port.position(m.X))
         slave.step()
-        F = port.force(loop.tau_int, slave.measurement.q / slave.q_closed)
+        np.multiply(slave.z_int(), scale, out=z)
+        F = port.force(z, slave.sigma())
         master.render(F, m.q)
         master.step()
 
@@ -61,29 +68,37 @@ def _control_loop(s: TeleopSession, n: int = 500) -> functools.partial[None]:
 
 def main() -> list[str]:
     rows = []
-    s, _ = _session("hglove", 1)
-    ours = measure("master + port + SoftHand step", _control_loop(s), calls=4000)
-    base = measure("SoftHand slave step alone", s.rig.slave.step, calls=3000)
-    rtf = 1e-3 / float(np.mean(ours.samples))
-    print(f"  real-time factor {rtf:.1f}x (control loop, hglove)")
-    rows.append(
-        report(
-            f"bilateral control loop without the simulated person (HGlove readings in, port, "
-            f"SoftHand, rendering), 1 kHz; {rtf:.1f}x real time (mean step)",
-            ours,
-            base,
-        )
-    )
-    for master, decimation in (("hglove", 1), ("hglove", 2), ("hexotrac", 1)):
-        s, q = _session(master, decimation)
-        rate = f"{1000 // decimation} Hz haptics"
-        ours = measure(f"TeleopSession.step ({master})", functools.partial(s.step, q), calls=4000)
-        base = measure("SoftHand slave step alone", s.rig.slave.step, calls=3000)
-        rtf = 1e-3 / float(np.mean(ours.samples))  # mean: decimated steps are bimodal
-        print(f"  real-time factor {rtf:.1f}x ({master}, {rate})")
+    for hand in ("softhand", "allegro-right"):
+        s, _ = _session("hglove", 1, hand)
+        ours = measure(f"master + port + {hand} step", _control_loop(s), calls=4000)
+        base = measure(f"{hand} slave step alone", s.slave.step, calls=3000)
+        rtf = 1e-3 / float(np.mean(ours.samples))
+        print(f"  real-time factor {rtf:.1f}x (control loop, hglove, {hand})")
         rows.append(
             report(
-                f"closed bilateral loop, one 1 ms step ({master}, {rate}, ball contact); "
+                f"bilateral control loop without the simulated person (HGlove readings in, "
+                f"port, {hand}, rendering), 1 kHz; {rtf:.1f}x real time (mean step)",
+                ours,
+                base,
+            )
+        )
+    for master, decimation, hand in (
+        ("hglove", 1, "softhand"),
+        ("hglove", 2, "softhand"),
+        ("hexotrac", 1, "softhand"),
+        ("hglove", 1, "allegro-right"),
+    ):
+        s, q = _session(master, decimation, hand)
+        rate = f"{1000 // decimation} Hz haptics"
+        ours = measure(
+            f"TeleopSession.step ({master}, {hand})", functools.partial(s.step, q), calls=4000
+        )
+        base = measure(f"{hand} slave step alone", s.slave.step, calls=3000)
+        rtf = 1e-3 / float(np.mean(ours.samples))  # mean: decimated steps are bimodal
+        print(f"  real-time factor {rtf:.1f}x ({master}, {rate}, {hand})")
+        rows.append(
+            report(
+                f"closed bilateral loop, one 1 ms step ({master}, {rate}, {hand}, ball contact); "
                 f"{rtf:.1f}x real time (mean step)",
                 ours,
                 base,

@@ -124,7 +124,7 @@ def test_choice_options_list_their_choices(capsys: pytest.CaptureFixture[str]) -
         (("synergies", "fit"), "--space", {"joint", "cartesian", "actuator"}),
         (("demo",), "--law", set(law_names())),
         (("teleop",), "--law", set(law_names())),
-        (("teleop",), "--master", set(MASTERS)),
+        (("teleop",), "--master", {*MASTERS, "glove:FILE"}),
         (("teleop",), "--scenario", set(SCENARIOS)),
         (("calibrate",), "--master", set(MASTERS)),
         (("station", "master"), "--passivity", set(PASSIVITY_MODES)),
@@ -148,6 +148,7 @@ def test_choice_options_list_their_choices(capsys: pytest.CaptureFixture[str]) -
     [
         (("demo", "--law", "spring"), "--law: expected one of brygo, impedance; got 'spring'"),
         (("teleop", "--sim", "--master", "glove"), "--master: expected one of hglove, hexotrac"),
+        (("teleop", "--sim", "--hand", "nope"), "--hand: expected one of softhand, pneumatic"),
         (("calibrate", "--user", "x", "--full", "--master", "glove"), "--master: expected one of"),
         (("grasp-suite", "--hand", "three-finger", "--mapping", "x"), "--mapping: expected one of"),
         (("arm", "demo", "--hand", "three-finger", "--mapping", "all"), "--mapping: expected"),

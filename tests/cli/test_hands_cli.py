@@ -39,7 +39,11 @@ def test_list_json_names_builtins() -> None:
     doc = _json("list")
     names = [h["name"] for h in doc["hands"]]
     assert names[: len(BUILTIN_HANDS)] == list(BUILTIN_HANDS)
-    assert all(h["kind"] in ("builtin", "shared") for h in doc["hands"])
+    assert all(h["kind"] in ("builtin", "shared", "simulated") for h in doc["hands"])
+    rows = {h["name"]: h for h in doc["hands"]}
+    assert rows["pneumatic"]["synergies"] == 2 and "pressures" in rows["pneumatic"]["sensing"]
+    assert rows["softhand"]["synergies"] == 1 and "current" in rows["softhand"]["sensing"]
+    assert rows["paradigmatic"]["synergies"] == 1 and "servo" in rows["paradigmatic"]["sensing"]
 
 
 @pytest.mark.shared

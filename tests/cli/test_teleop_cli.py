@@ -53,9 +53,10 @@ def test_calibrate_writes_a_versioned_file(tmp_path: Path) -> None:
         (("teleop", "--sim", "--scenario", "juggle"), "--scenario"),
         (("teleop", "--sim", "--operator", "nowhere.npz"), "handsdvi calibrate --user"),
         (("demo", "--law", "spring"), "--law"),
-        (("demo", "--hand", "allegro-right"), "--hand: expected one of softhand"),
+        (("demo", "--hand", "no-such-hand"), "--hand: expected one of softhand, pneumatic"),
         (("teleop", "--sim", "--haptic-rate", "300"), "--haptic-rate"),
-        (("teleop", "--sim", "--hand", "allegro-right"), "--hand: expected one of softhand"),
+        (("teleop", "--sim", "--hand", "no-such-hand"), "--hand: expected one of softhand"),
+        (("teleop", "--sim", "--master", "glove"), "--master: expected one of hglove, hexotrac, "),
     ],
 )
 def test_bad_usage_exits_2_with_a_hint(args: tuple[str, ...], needle: str) -> None:

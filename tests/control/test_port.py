@@ -97,7 +97,7 @@ def test_position_channel_clamps_flags_and_rate_limits(cal: Calibration) -> None
     hand = ParadigmaticHand()
     port = SynergyPort(cal, make_law("brygo", cal), dt=1e-3, rate_limit=2.0)
     closed = _closing(hand, np.array([1.0]))[0]
-    u = [port.position(closed) for _ in range(600)]
+    u = [float(port.position(closed)[0]) for _ in range(600)]
     assert u[0] == pytest.approx(0.002) and u[-1] == pytest.approx(1.0)  # 2 /s, then there
     beyond = closed + 2.0 * (closed - _closing(hand, np.array([0.9]))[0])
     port.position(beyond)
@@ -173,3 +173,32 @@ def test_finger_scaling(cal: Calibration) -> None:
     np.testing.assert_allclose(F[:3], R[:3])
     np.testing.assert_allclose(F[3:6], 0.5 * R[3:6])
     np.testing.assert_allclose(F[6:], 0.0)
+
+
+def test_the_port_over_k_synergies_normalises_each_coordinate_and_renders_each_effort(
+    cal: Calibration,
+) -> None:
+    """Issue 18, item 4: k = 2 commands the closure and the second synergy (mean 0.5, plus and
+    minus two standard deviations 1 and 0); each slave effort pushes against its coordinate."""
+    hand = ParadigmaticHand()
+    port = SynergyPort(cal, make_law("brygo", cal), k=2, rate_limit=1e6)
+    X = _closing(hand, np.array([0.5]))[0]
+    u = port.position(X).copy()
+    sigma = cal.basis.project(X)
+    assert u[0] == pytest.approx(cal.closure(float(sigma[0])))
+    assert u[1] == pytest.approx(0.5 + sigma[1] / (4 * np.sqrt(cal.basis.variances[1])))
+    one = SynergyPort(cal, make_law("brygo", cal), rate_limit=1e6)
+    assert float(one.position(X)[0]) == pytest.approx(u[0])  # k = 1: the closure, as before
+    z = port.force(np.array([0.0, 0.02]), u)
+    np.testing.assert_allclose(port.z, [0.0, -2.0, *np.zeros(7)])  # brygo gain 100
+    assert np.linalg.norm(z) > 0
+    imp = SynergyPort(cal, make_law("impedance", cal), k=2, rate_limit=1e6)
+    imp.position(X)
+    free = imp.force(np.zeros(2), imp.u_master.copy()).copy()
+    pushed = imp.force(np.array([0.0, 0.01]), imp.u_master.copy())
+    assert imp.z[1] < 0 and np.linalg.norm(pushed - free) > 0
+    # the pose of the slave's coordinates inverts the normalisation
+    pose = cal.pose(np.clip(imp.u_master, 0, 1), np.zeros(9))
+    assert pose[1] == pytest.approx(sigma[1], rel=1e-9)
+    with pytest.raises(DataError, match="k: expected the slave's 1..9"):
+        SynergyPort(cal, make_law("brygo", cal), k=10)

@@ -53,7 +53,12 @@ class _TwoSynergies(Slave):
 
 
 def test_the_station_says_which_slaves_it_drives() -> None:
+    """Any k the wire has room for (issue 18): two synergies are driven, nine refused."""
     clock = SimulatedClock()
     _, b = InProcessLink.pair(clock)
-    with pytest.raises(DataError, match=r"one synergy coordinate .* got a slave of k = 2"):
-        SlaveStation(b, clock, hand=_TwoSynergies())
+    assert SlaveStation(b, clock, hand=_TwoSynergies(), passivity="off").hand.k == 2
+    nine = _TwoSynergies()
+    nine.k = 9  # type: ignore[misc]
+    _, b2 = InProcessLink.pair(clock)
+    with pytest.raises(DataError, match=r"expected 1..8 synergy coordinates .* got k = 9"):
+        SlaveStation(b2, clock, hand=nine)

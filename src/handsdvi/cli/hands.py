@@ -48,7 +48,12 @@ def list_hands(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:
     """List the built-in hands and the hands found in ../shared/hands."""
+    from handsdvi.devices.registry import slave_sensing
+
     rows = _rows()
+    rows.append({"name": "pneumatic", "kind": "simulated", "path": None})
+    for r in rows:
+        r["synergies"], r["sensing"] = slave_sensing(r["name"])
     if json:
         print_json({"hands": rows})
         return
@@ -56,8 +61,11 @@ def list_hands(
     t.add_column("name")
     t.add_column("kind")
     t.add_column("model file")
+    t.add_column("k")
+    t.add_column("interaction sensing (as a slave)")
     for r in rows:
-        t.add_row(r["name"], r["kind"], r["path"] or "generated MJCF")
+        path = r["path"] or ("seed 003 model" if r["kind"] == "simulated" else "generated MJCF")
+        t.add_row(r["name"], r["kind"], path, str(r["synergies"]), r["sensing"])
     console.print(t)
 
 

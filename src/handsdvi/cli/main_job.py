@@ -27,6 +27,7 @@ from handsdvi._atomic import atomic_write
 from handsdvi._paths import output_dir
 from handsdvi.cli._group import choices, one_of
 from handsdvi.cli.output import _clean, console, identify_hand, print_json
+from handsdvi.errors import DataError
 from handsdvi.teleop import SESSION_HANDS
 from handsdvi.viz.progress import progress_bar
 
@@ -48,7 +49,10 @@ def demo(
     trials: Annotated[int, typer.Option(help="Trials per object.")] = 10,
     hand: Annotated[
         str,
-        typer.Option(metavar=choices(SESSION_HANDS), help="The slave, by its registry name."),
+        typer.Option(
+            metavar="NAME|PATH",
+            help="The slave: the SoftHand (default), or an imported hand's name or model path.",
+        ),
     ] = "softhand",
     haptic_rate: Annotated[
         int,
@@ -63,7 +67,14 @@ def demo(
     from handsdvi.viz.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
 
     one_of("--law", law, law_names())
-    one_of("--hand", hand, SESSION_HANDS)
+    from handsdvi.devices.registry import check_slave
+
+    check_slave(hand)
+    if hand == "pneumatic":
+        raise DataError(
+            "--hand pneumatic: the benchmark needs a hand that lifts and carries (an arm "
+            "mount); expected the SoftHand or an imported hand"
+        )
     output_dir(out, "--out")
     master = "hglove"
     decimation = haptic_decimation(haptic_rate)
@@ -71,12 +82,15 @@ def demo(
     busy = "calibrating the operator (57 imagined grasps x 5)" if operator is None else "loading"
     with progress_bar(busy, enabled=not json):
         cal, profile = load_or_calibrate(operator, DEMO_USER, master, "full")
+    dest = out / "demo"
+    if hand not in SESSION_HANDS:
+        _imported_demo(cal, profile, hand, law, master, trials, dest, json, procedure)
+        return
     identify_hand(json)
     with progress_bar(f"teleoperated benchmark, {law}", enabled=not json, unit="trial") as bar:
         bench = run_teleop_benchmark(
             cal, profile, law, master, trials, progress=bar, haptic_decimation=decimation
         )
-    dest = out / "demo"
     dest.mkdir(parents=True, exist_ok=True)
     figures = {
         "sigma": str(plot_sigma(bench.example_runs, dest / "sigma.png")),
@@ -94,6 +108,54 @@ def demo(
         "haptic_rate": haptic_rate,
         **bench.summary(),
         "figures": figures,
+    }
+    with atomic_write(dest / "report.json") as fh:
+        fh.write(jsonlib.dumps(_clean(summary), indent=1).encode())
+    if json:
+        print_json(summary)
+        return
+    _print_summary(summary)
+    console.print(f"report and figures in {dest}/")
+
+
+def _imported_demo(
+    cal: Any,
+    profile: Any,
+    hand: str,
+    law: str,
+    master: str,
+    trials: int,
+    dest: Path,
+    json: bool,
+    procedure: str,
+) -> None:
+    """The benchmark on an imported hand (:mod:`handsdvi.studies.hand_benchmark`)."""
+    from handsdvi.cli.teleop import _print_summary
+    from handsdvi.studies.benchmark import benchmark_summary
+    from handsdvi.studies.hand_benchmark import run_hand_benchmark
+    from handsdvi.viz.teleop_plots import plot_scores
+
+    with progress_bar(
+        f"teleoperated benchmark on {hand}, {law}", enabled=not json, unit="trial"
+    ) as bar:
+        bench = run_hand_benchmark(cal, profile, hand, law, master, trials, progress=bar)
+    dest.mkdir(parents=True, exist_ok=True)
+    summary: dict[str, Any] = {
+        "law": law,
+        "master": master,
+        "hand": hand,
+        "synergies": bench["synergies"],
+        "scenario": "benchmark",
+        "user": cal.user,
+        "index_length": profile.index_length,
+        "calibration": procedure,
+        "haptic_rate": 1000,
+        "scores": bench["scores"],
+        "statistics": benchmark_summary(bench["scores"]),
+        "mean_score": bench["mean_score"],
+        "wall_time": bench["wall_time"],
+        "trials": bench["trials"],
+        "figures": {"scores": str(plot_scores(bench["scores"], dest / "scores.png"))},
     }
     with atomic_write(dest / "report.json") as fh:
         fh.write(jsonlib.dumps(_clean(summary), indent=1).encode())

@@ -17,7 +17,6 @@ import typer
 from handsdvi._paths import output_dir, output_file
 from handsdvi.cli._group import choices, one_of
 from handsdvi.cli.output import err_console, print_json
-from handsdvi.devices.registry import slave_names
 from handsdvi.errors import DataError
 
 app = typer.Typer(
@@ -377,7 +376,7 @@ def slave(
     hand: Annotated[
         str,
         typer.Option(
-            metavar=choices(slave_names()),
+            metavar="NAME|PATH",
             help="With --sim: the simulated hand, by its name in the device registry.",
         ),
     ] = "softhand",
@@ -411,8 +410,9 @@ def slave(
     """Run the hand's station: commands in, states out, watchdog 50 ms."""
     endpoint = _check(sim, listen, insecure, duration, keys, rate, qb, record)
     _check_passivity(passivity)
-    one_of("--hand", hand, slave_names())
-    from handsdvi.devices.registry import make_slave
+    from handsdvi.devices.registry import check_slave, make_slave
+
+    check_slave(hand)
     from handsdvi.runtime.stations import SlaveStation
 
     def make(link: Any, clock: Any, recorder: Any) -> SlaveStation:
@@ -472,19 +472,28 @@ def master(
             "starts, ask it to re-arm: the operator's decision.",
         ),
     ] = False,
+    hand: Annotated[
+        str,
+        typer.Option(
+            metavar="NAME|PATH",
+            help="The slave's hand (its synergy count sets the port's): as its --hand.",
+        ),
+    ] = "softhand",
 ) -> None:
     """Run the operator's station: grasp and release repeatedly, render the slave's force."""
     endpoint = _check(sim, connect, insecure, duration, keys, rate, record=record)
     _check_passivity(passivity)
     from handsdvi.cli.teleop import load_or_calibrate
+    from handsdvi.devices.registry import check_slave, slave_sensing
     from handsdvi.humans.operator import Grasp, GraspIntent
     from handsdvi.runtime.stations import MasterStation
     from handsdvi.teleop.bilateral import MasterSide
 
+    check_slave(hand)
     cal, profile = load_or_calibrate(operator, "station", "hglove")
     grasps = [Grasp(0.9), Grasp(0.6, precision=0.5)] * max(1, int(duration / 4.0) + 1)
     intent = GraspIntent(profile, grasps)
-    side = MasterSide(cal, profile, law, "hglove", dt=1.0 / rate)
+    side = MasterSide(cal, profile, law, "hglove", dt=1.0 / rate, k=slave_sensing(hand)[0])
     side.settle(intent(0.0))
 
     def make(link: Any, clock: Any, recorder: Any) -> MasterStation:

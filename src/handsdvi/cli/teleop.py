@@ -16,8 +16,14 @@ from handsdvi.viz.progress import progress_bar
 
 __all__ = ["calibrate", "load_or_calibrate", "teleop"]
 
-_MASTERS = choices(("hglove", "hexotrac"))
-_MASTER_HELP = "Exoskeleton worn by the operator."
+_WORN = choices(("hglove", "hexotrac"))
+_MASTERS = choices(("hglove", "hexotrac", "glove:FILE"))
+_MASTER_HELP = (
+    "Exoskeleton worn by the operator, or a data glove replaying a West & Hogan recording."
+)
+_HAND_HELP = (
+    "The slave: softhand, pneumatic, an imported hand's name (handsdvi hands list) or path."
+)
 
 
 def calibration_path(out: Path, user: str) -> Path:
@@ -34,7 +40,9 @@ def calibrate(
     out: Annotated[Path, typer.Option(help="Directory of the calibration file.")] = Path(
         "calibrations"
     ),
-    master: Annotated[str, typer.Option(metavar=_MASTERS, help=_MASTER_HELP)] = "hglove",
+    master: Annotated[
+        str, typer.Option(metavar=_WORN, help="Exoskeleton worn by the operator.")
+    ] = "hglove",
     index_length: Annotated[
         float | None, typer.Option(help="Index finger length (m); default from the name.")
     ] = None,
@@ -125,10 +133,7 @@ def teleop(
         str, typer.Option(metavar=choices(("balls", "deviate", "benchmark")), help="Scenario.")
     ] = "balls",
     master: Annotated[str, typer.Option(metavar=_MASTERS, help=_MASTER_HELP)] = "hglove",
-    hand: Annotated[
-        str,
-        typer.Option(metavar=choices(SESSION_HANDS), help="The slave, by its registry name."),
-    ] = "softhand",
+    hand: Annotated[str, typer.Option(metavar="NAME|PATH", help=_HAND_HELP)] = "softhand",
     operator: Annotated[
         Path | None, typer.Option(help="Calibration file (handsdvi calibrate).")
     ] = None,
@@ -142,7 +147,7 @@ def teleop(
 ) -> None:
     """Run a bilateral session: operator -> exoskeleton -> synergy port -> SoftHand -> back."""
     from handsdvi.control.force_laws import law_names
-    from handsdvi.devices.registry import MASTERS
+    from handsdvi.devices.registry import check_master, check_slave
     from handsdvi.studies.teleop_scenarios import SCENARIOS, run_balls, run_deviate, run_json
 
     if not sim:
@@ -152,16 +157,23 @@ def teleop(
         )
     one_of("--law", law, law_names())
     one_of("--scenario", scenario, SCENARIOS)
-    one_of("--master", master, MASTERS)
-    one_of("--hand", hand, SESSION_HANDS)
+    check_master(master)
+    check_slave(hand)
+    if scenario == "benchmark" and hand not in SESSION_HANDS:
+        raise DataError(
+            f"--scenario benchmark: expected --hand in {SESSION_HANDS} (the seed 002 benchmark "
+            f"on another hand is `handsdvi demo --hand`), got {hand!r}"
+        )
     decimation = haptic_decimation(haptic_rate)
     if plot is not None:
         output_dir(plot, "--plot", must_exist=True)
-    cal, profile = load_or_calibrate(operator, user, master)
-    identify_hand(json)
+    worn = master if master in ("hglove", "hexotrac") else "hglove"  # a glove: HGlove frame
+    cal, profile = load_or_calibrate(operator, user, worn)
+    if hand == "softhand":
+        identify_hand(json)
     summary: dict[str, Any] = {"scenario": scenario, "law": law, "master": master,
                                "user": cal.user, "haptic_rate": haptic_rate,
-                               "hand": hand, "synergies": 1}  # fmt: skip
+                               "hand": hand}  # fmt: skip
     if scenario == "benchmark":
         from handsdvi.studies.teleop_benchmark import run_teleop_benchmark
 
@@ -173,12 +185,17 @@ def teleop(
         summary.update(bench.summary())
     elif scenario == "balls":
         with progress_bar(f"balls, {law}", enabled=not json, unit="ball") as b:
-            runs = run_balls(cal, profile, law, master, progress=b, decimation=decimation)
+            runs = run_balls(
+                cal, profile, law, master, progress=b, decimation=decimation, hand=hand
+            )
         summary["runs"] = {r.name: r.metrics for r in runs}
     else:
         with progress_bar(f"deviate, {law}", enabled=not json) as b:
-            runs = run_deviate(cal, profile, law, master, progress=b, decimation=decimation)
+            runs = run_deviate(
+                cal, profile, law, master, progress=b, decimation=decimation, hand=hand
+            )
         summary["runs"] = {r.name: r.metrics for r in runs}
+    summary["synergies"] = int(runs[0].record.sigma_s.shape[1]) if runs else 1
     if plot is not None:
         from handsdvi.viz.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
 

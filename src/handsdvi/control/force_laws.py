@@ -1,12 +1,15 @@
 """Force laws of the synergy port: the synergy force ``z`` rendered to the operator.
 
-Each law maps the master's synergy pose ``sigma_m``, its closure ``u_m``, the slave's closure
-``u_s`` and the interaction torque ``tau_int`` to ``z`` (k,); the port then renders
+Each law maps the master's synergy pose ``sigma_m`` (the basis' ``k``), its normalised
+coordinates ``u_m``, the slave's measured coordinates ``u_s`` and its interaction ``z_int``
+(each the slave's ``k_s`` values, :meth:`Calibration.normalise`; for the SoftHand ``k_s = 1``:
+the closure and the motor torque ``tau_int``) to ``z`` (k,); the port then renders
 ``F = S_x^-T z`` (seed 001 eq. 7). A law is a subclass of :class:`ForceLaw` with a ``name``:
 defining the class registers it (:func:`make_law`, the CLI's ``--law``), so a new law needs no
 change outside its own module.
 
-* ``brygo`` (seed 001 eq. 6-9; seed 002 eq. 5): ``z = [-k tau_int, 0, ..., 0]``. ``F`` then
+* ``brygo`` (seed 001 eq. 6-9; seed 002 eq. 5): ``z = [-k tau_int, 0, ..., 0]``; a slave of
+  ``k_s`` coordinates gives ``z_i = -k z_int,i`` for its ``i <= k_s``. ``F`` then
   has a fixed direction, the first column of ``S_x^-T``, whatever the hand's closure (the
   shortcoming seed 002 §II-B1 points out). The sign: seed 001 writes ``z_1 = tau_int``, the
   grasping effort along the first synergy; ``F`` here is the force the device applies *on* the
@@ -16,7 +19,9 @@ change outside its own module.
   ``z_pos = k_v (sigma_s - sigma_m)``, ``sigma_s = db[u_s]``, and the interaction term
   ``z_int = k_int tau_int (sigma_v - sigma_m) / |sigma_v - sigma_m|``,
   ``sigma_v = db[u_m - c]``: a pose slightly more open than the master's, so that ``z_int``
-  opposes closure whatever the closure.
+  opposes closure whatever the closure. A slave of ``k_s > 1`` coordinates: ``sigma_s`` is
+  :meth:`Calibration.pose` of ``u_s``, and each further ``z_int,i`` pushes against its own
+  coordinate, ``-k_int z_int,i e_i``.
 
 ``z`` is written into a preallocated buffer: no allocation on the hot path.
 """
@@ -56,9 +61,17 @@ class ForceLaw(ABC):
 
     @abstractmethod
     def z(
-        self, sigma_m: FloatArray, u_m: float, u_s: float, tau_int: float, out: FloatArray
+        self,
+        sigma_m: FloatArray,
+        u_m: FloatArray,
+        u_s: FloatArray,
+        z_int: FloatArray,
+        out: FloatArray,
     ) -> FloatArray:
-        """Write the synergy force (k,) into ``out`` and return it (hot path)."""
+        """Write the synergy force (k,) into ``out`` and return it (hot path).
+
+        ``u_m``, ``u_s``, ``z_int``: the slave's ``k_s`` coordinates (``k_s <= k``).
+        """
 
 
 def law_names() -> tuple[str, ...]:
@@ -98,11 +111,16 @@ class BrygoLaw(ForceLaw):
         self.gain = check_float("gain", gain, nonnegative=True)
 
     def z(
-        self, sigma_m: FloatArray, u_m: float, u_s: float, tau_int: float, out: FloatArray
+        self,
+        sigma_m: FloatArray,
+        u_m: FloatArray,
+        u_s: FloatArray,
+        z_int: FloatArray,
+        out: FloatArray,
     ) -> FloatArray:
-        """Only the first synergy carries the interaction."""
+        """Only the slave's synergies carry the interaction (the first, for the SoftHand)."""
         out.fill(0.0)
-        out[0] = -self.gain * tau_int
+        np.multiply(z_int, -self.gain, out=out[: z_int.size])
         return out
 
 
@@ -134,17 +152,28 @@ class ImpedanceLaw(ForceLaw):
         self._v = np.zeros(self.k)
 
     def z(
-        self, sigma_m: FloatArray, u_m: float, u_s: float, tau_int: float, out: FloatArray
+        self,
+        sigma_m: FloatArray,
+        u_m: FloatArray,
+        u_s: FloatArray,
+        z_int: FloatArray,
+        out: FloatArray,
     ) -> FloatArray:
         """Hand-pose tracking plus the interaction pushing towards a more open pose."""
         cal, s, v = self.calibration, self._s, self._v
-        cal.setpoint(u_s, out=s)
+        if u_s.size == 1:
+            cal.setpoint(float(u_s[0]), out=s)
+        else:
+            cal.pose(u_s, out=s)
         np.subtract(s, sigma_m, out=out)
         out *= self.k_v  # z_pos
-        cal.setpoint(u_m - self.c, out=v)
+        cal.setpoint(float(u_m[0]) - self.c, out=v)
         v -= sigma_m
         norm = math.sqrt(float(np.dot(v, v)))
+        tau_int = float(z_int[0])
         if norm > 1e-12 and tau_int != 0.0:
             v *= self.k_int * tau_int / norm  # z_int
             out += v
+        for i in range(1, z_int.size):  # the slave's further synergies: against their own
+            out[i] -= self.k_int * float(z_int[i])
         return out

@@ -22,9 +22,12 @@ from __future__ import annotations
 import math
 from enum import Enum
 
+import numpy as np
+from numpy.typing import NDArray
+
 from handsdvi.errors import DataError
 
-__all__ = ["SAFETY_CODES", "SafetyState", "SafetySupervisor"]
+__all__ = ["SAFETY_CODES", "ReferenceSupervisor", "SafetyState", "SafetySupervisor"]
 
 
 class SafetyState(Enum):
@@ -107,3 +110,84 @@ class SafetySupervisor:
                 return 0.0
             return self._ramp_from * (1.0 - frac)
         return 0.0
+
+
+class ReferenceSupervisor:
+    """Hold-then-open supervisor of a hand's synergy reference (k,), for position-servo hands.
+
+    The same state machine as :class:`SafetySupervisor`, on the reference a servo hand follows
+    rather than on a motor current: ``RUN`` passes the reference, clamped to [0, 1]; a
+    non-finite one trips it; ``HOLD`` keeps the last good reference for ``hold_time``; ``OPEN``
+    moves it linearly to ``open_at`` over ``open_time``; ``OPENED`` stays there until
+    :meth:`reset`. The output is always finite. No allocation in :meth:`filter`.
+
+    Parameters
+    ----------
+    k : int
+        Number of coordinates.
+    dt, hold_time, open_time : float
+        As :class:`SafetySupervisor` (s).
+    open_at : float
+        The open hand's coordinate (0: open along every synergy).
+    """
+
+    def __init__(
+        self,
+        k: int,
+        dt: float,
+        hold_time: float = 0.5,
+        open_time: float = 2.0,
+        open_at: float = 0.0,
+    ) -> None:
+        if isinstance(k, bool) or int(k) != k or k < 1:
+            raise DataError(f"k: expected an integer >= 1, got {k!r}")
+        self._current = SafetySupervisor(dt, 1.0, hold_time, open_time)  # the timing
+        self.open_at = float(open_at)
+        self._last = np.full(int(k), self.open_at)
+        self._from = self._last.copy()
+        self.out = self._last.copy()
+
+    @property
+    def state(self) -> SafetyState:
+        """The present state."""
+        return self._current.state
+
+    @property
+    def reason(self) -> str:
+        """Why it tripped (empty while running)."""
+        return self._current.reason
+
+    @property
+    def trips(self) -> int:
+        """How many times it tripped since the last reset."""
+        return self._current.trips
+
+    def reset(self, start: NDArray[np.float64] | None = None) -> None:
+        """Back to ``RUN``; the last good reference becomes ``start`` (default: open)."""
+        self._current.reset()
+        if start is None or not np.all(np.isfinite(start)):
+            self._last.fill(self.open_at)
+        else:
+            np.clip(start, 0.0, 1.0, out=self._last)
+
+    def trip(self, reason: str) -> None:
+        """Declare a fault (the first reason is kept)."""
+        if self._current.state is SafetyState.RUN:
+            self._from[:] = self._last
+        self._current.trip(reason)
+
+    def filter(self, ref: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The reference to send (a view of :attr:`out`)."""
+        sup = self._current
+        if sup.state is SafetyState.RUN:
+            if np.all(np.isfinite(ref)):
+                np.clip(ref, 0.0, 1.0, out=self._last)
+                sup.filter(1.0)  # the timing supervisor's last good value: the whole way
+                self.out[:] = self._last
+                return self.out
+            self.trip("non-finite synergy reference")
+        share = sup.filter(1.0)  # 1 while holding, then ramping to 0: the way still to go
+        np.subtract(self._from, self.open_at, out=self.out)
+        self.out *= share
+        self.out += self.open_at
+        return self.out

@@ -10,6 +10,8 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING, Any, Protocol
 
+import numpy as np
+
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
 
@@ -63,12 +65,15 @@ class Slave(ABC):
     holds, then opens the hand. :attr:`power_scale` makes the force channel's power physical:
     ``P = sum_i z_int_i power_scale_i dsigma_i/dt`` (W).
 
-    :class:`~handsdvi.runtime.stations.SlaveStation` drives a slave through this interface
+    :class:`~handsdvi.runtime.stations.SlaveStation` and
+    :class:`~handsdvi.teleop.bilateral.TeleopSession` drive a slave through this interface
     alone. Implementations: the SoftHand with its host-side motor loop
     (:class:`~handsdvi.devices.softhand.rig.SoftHandRig`, simulated or on any
-    :class:`~handsdvi.devices.softhand.slave.SoftHandBackend`) and a qbrobotics hand on its
+    :class:`~handsdvi.devices.softhand.slave.SoftHandBackend`), a qbrobotics hand on its
     serial port with the firmware's position loop
-    (:class:`~handsdvi.devices.softhand.qb.hand.QbStationHand`).
+    (:class:`~handsdvi.devices.softhand.qb.hand.QbStationHand`), any imported servo hand
+    (:class:`~handsdvi.devices.hands.slave.ImportedHandSlave`) and the pneumatic hand
+    (:class:`~handsdvi.devices.pneumatic.slave.PneumaticSlave`).
     """
 
     @property
@@ -124,6 +129,20 @@ class Slave(ABC):
     @abstractmethod
     def rearm(self) -> None:
         """Leave the safe state: the loop starts again from the measured coordinates."""
+
+    @property
+    def z_scale(self) -> NDArray:
+        """(k,) the factor that brings :meth:`z_int` to the SoftHand's motor-torque scale.
+
+        The force laws' gains were tuned on the SoftHand's ``tau_int`` (N m, a firm grasp about
+        0.05); a slave whose interaction has other units or sizes says how to bring it there
+        (the port renders ``z_int * z_scale``). Ones by default.
+        """
+        return np.ones(self.k)
+
+    def contact(self) -> bool:
+        """Whether the hand's own sensing says it touches something (False if it cannot tell)."""
+        return False
 
     @abstractmethod
     def state(self) -> tuple[float, ...]:

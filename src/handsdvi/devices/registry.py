@@ -17,6 +17,8 @@ from handsdvi.errors import DataError
 __all__ = [
     "MASTERS",
     "SLAVES",
+    "check_master",
+    "check_slave",
     "make_master",
     "make_slave",
     "master_names",
@@ -78,13 +80,62 @@ def make_master(name: str, dt: float = 1e-3) -> Master:
 def make_slave(name: str, **options: Any) -> Slave:
     """The slave called ``name``, built with its factory's ``options``.
 
+    A name that is not registered but names an imported hand (a built-in or shared hand of
+    :func:`~handsdvi.devices.hands.hand_names`, or a URDF/MJCF path) is that hand as an
+    :class:`~handsdvi.devices.hands.slave.ImportedHandSlave` (``obj``, ``k``).
+
     Raises
     ------
     DataError
         Unknown name (the message lists the known ones).
     """
+    if name not in _SLAVES and _imported(name):
+        from handsdvi.devices.hands.slave import make_imported_slave
+
+        return make_imported_slave(name, **options)
     slave: Slave = _factory(_SLAVES, "hand", name)(**options)
     return slave
+
+
+def check_slave(name: str, option: str = "--hand") -> None:
+    """Raise :class:`DataError` unless ``name`` is a slave :func:`make_slave` can build."""
+    if name in _SLAVES or _imported(name):
+        return
+    from handsdvi.devices.hands import hand_names
+
+    known = ", ".join((*_SLAVES, *hand_names()))
+    raise DataError(f"{option}: expected one of {known} or a URDF/MJCF path; got {name!r}")
+
+
+def check_master(name: str, option: str = "--master") -> None:
+    """Raise :class:`DataError` unless ``name`` (or its ``KIND:`` part) is a registered master."""
+    kind, _, arg = name.partition(":")
+    if kind not in _MASTERS or (kind == "glove" and not arg):
+        known = ", ".join(n if n != "glove" else "glove:FILE" for n in _MASTERS)
+        raise DataError(f"{option}: expected one of {known}; got {name!r}")
+
+
+SENSING = {
+    "softhand": (1, "motor current and encoder (interaction-torque observer, seed 004)"),
+    "pneumatic": (2, "chamber pressures and bending sensors (seed 003)"),
+}
+"""Each registered slave's synergy count and its interaction sensing."""
+IMPORTED_SENSING = (1, "joint encoders and servo efforts (joint interaction observer)")
+"""An imported servo hand's (its default ``k``: the first inherited synergy)."""
+
+
+def slave_sensing(name: str) -> tuple[int, str]:
+    """``(k, sensing)`` of the slave ``name`` as :func:`make_slave` builds it by default."""
+    return SENSING.get(name, IMPORTED_SENSING)
+
+
+def _imported(name: str) -> bool:
+    """Whether ``name`` is an imported hand's name or a model file's path."""
+    from pathlib import Path
+
+    from handsdvi.devices.hands import hand_names
+
+    return name in hand_names() or Path(name).suffix.lower() in (".urdf", ".xml", ".mjcf")
 
 
 def _hglove(dt: float = 1e-3) -> Master:
@@ -121,9 +172,22 @@ def _softhand(obj: Any = None, transport: bool = False, seed: int = 0) -> Slave:
 register_master("hglove", _hglove)
 register_master("hexotrac", _hexotrac)
 register_master("glove", _glove)
+
+
+def _pneumatic(obj: Any = None, transport: bool = False, seed: int = 0) -> Slave:
+    """The simulated pneumatic hand (seed 003) with its regulators and two synergies."""
+    from handsdvi.devices.pneumatic.slave import make_pneumatic_slave
+
+    if transport:
+        raise DataError("hand 'pneumatic': the transport slide is the SoftHand's")
+    return make_pneumatic_slave(obj=obj, seed=seed)
+
+
 register_slave("softhand", _softhand)
+register_slave("pneumatic", _pneumatic)
 
 MASTERS = ("hglove", "hexotrac")
 """The exoskeleton masters a simulated operator wears (``glove:FILE`` replays a recording)."""
 SLAVES = slave_names()
-"""The slaves known at import (``softhand``)."""
+"""The slaves registered at import (``softhand``, ``pneumatic``); any imported hand's name or
+model path is a slave too (:func:`make_slave`)."""

@@ -118,6 +118,7 @@ from handsdvi.runtime.clocksync import OffsetEstimator
 from handsdvi.runtime.link import ChannelStats, Link
 from handsdvi.runtime.messages import (
     IMPLAUSIBLE_ENERGY,
+    MAX_SYNERGIES,
     OTHER_SESSION,
     OUT_OF_RANGE,
     OUT_OF_SEQUENCE,
@@ -582,23 +583,29 @@ class SlaveStation(_Station):
         self.dt = dt
         self.max_step = check_float("max_rate", max_rate, positive=True) * dt
         self.auto_rearm = None if auto_rearm is None else check_float("auto_rearm", auto_rearm)
-        self.target: float | None = None  # the newest valid closure command
+        self.target: NDArray[np.float64] | None = None  # the newest valid command (k,)
         self._steady_since: float | None = None  # valid commands again after a trip, since
         self._tau_int = 0.0
         self._starved = 0  # periods the TDPA port acted with no remote energy at all
-        self._z = np.zeros(1)  # the synergy force field: the SoftHand sends tau_int instead
         self._last_valid: float | None = None
         if hand is None:
             from handsdvi.devices.registry import make_slave
 
             hand = make_slave("softhand")
-        if hand.k != 1:
+        if not 1 <= hand.k <= MAX_SYNERGIES:
             raise DataError(
-                f"hand: the slave station drives one synergy coordinate (the closure), got a "
-                f"slave of k = {hand.k} ({', '.join(hand.coordinates)}); issue 18 brings k"
+                f"hand: expected 1..{MAX_SYNERGIES} synergy coordinates (the wire's room), got "
+                f"k = {hand.k} ({', '.join(hand.coordinates)})"
             )
         self.hand: Slave = hand
-        self._cmd = np.zeros(1)  # the reference sent to the hand (k = 1)
+        k = hand.k
+        self._target = np.zeros(k)
+        self._cmd = np.zeros(k)  # the reference sent to the hand
+        self._step = np.zeros(k)
+        self._sigma = np.zeros(k)
+        self._z = np.zeros(k)  # the interaction in the laws' scale (z_int z_scale)
+        self._z_scale = np.array(hand.z_scale, dtype=np.float64)
+        self._power = np.array(hand.power_scale, dtype=np.float64)
         self.started = False
         self._tripped = False
         self.rearm_refused = 0  # REARM requests that came while the master was silent
@@ -657,11 +664,14 @@ class SlaveStation(_Station):
         self.rearm()
 
     def _refuse(self, m: Any) -> str | None:
-        """A command must be one closure in [0, 1] (seed 001 §4)."""
-        if m.sigma.size == 1 and 0.0 <= m.sigma[0] <= 1.0:
+        """A command must be the hand's ``k`` coordinates, each in [0, 1] (seed 001 §4)."""
+        k = self.hand.k
+        if m.sigma.size == k and bool(np.all((m.sigma >= 0.0) & (m.sigma <= 1.0))):
             return None
-        u = float(m.sigma[0]) if m.sigma.size else float("nan")
-        return f"COMMAND: expected k = 1 and a closure in [0, 1], got k = {m.sigma.size}, u = {u}"
+        return (
+            f"COMMAND: expected k = {k} ({', '.join(self.hand.coordinates)}) each in [0, 1], "
+            f"got k = {m.sigma.size}, sigma = {m.sigma.tolist()}"
+        )
 
     def _reject(self, kind: str, text: str) -> None:
         if kind == OUT_OF_RANGE:
@@ -702,22 +712,23 @@ class SlaveStation(_Station):
         self.faults &= ~(_OUT_OF_RANGE | _RATE_LIMITED | _SATURATED)  # this period's flags
         m = self._receive(MessageType.COMMAND)  # a refused command flags OUT_OF_RANGE
         hand = self.hand
-        if m is not None:  # validated: one closure in [0, 1]
-            self.target = float(m.sigma[0])
+        if m is not None:  # validated: k coordinates in [0, 1]
+            self._target[:] = m.sigma
+            self.target = self._target
             if self._tripped:
                 self._maybe_rearm()
             if not self.started:  # the first command: from the hand's own closure
                 hand.command(hand.sigma())
             self.started = True
         if self.target is not None and not self._tripped:
-            ref = float(hand.sigma_ref[0])
-            step = min(max(self.target - ref, -self.max_step), self.max_step)
-            if step != self.target - ref:
+            step = self._step
+            np.subtract(self.target, hand.sigma_ref, out=step)
+            wanted = float(np.abs(step).max())
+            np.clip(step, -self.max_step, self.max_step, out=step)
+            if wanted > self.max_step:
                 self.faults |= _RATE_LIMITED
             if self._books:  # the parallel controller on the reference's velocity
-                scale = float(hand.power_scale[0]) / self.dt
-                v = self.tdpa.admittance(-self._tau_int, step * scale, 0.0, self._act)
-                step = v / scale
+                self._passive(step)
                 if self.tdpa.acting and self.tdpa.e_in_remote == 0.0:
                     self._starved += 1
                     if self._starved == round(1.0 / self.dt):
@@ -726,7 +737,7 @@ class SlaveStation(_Station):
                             "the TDPA port has held the hand back for 1 s; give the master a "
                             "port, or run this slave with passivity off (--passivity off)"
                         )
-            self._cmd[0] = ref + step
+            np.add(hand.sigma_ref, step, out=self._cmd)
             hand.command(self._cmd)
         elif self._books:
             self.tdpa.admittance(-self._tau_int, 0.0, 0.0, False)  # no motion: no power
@@ -747,15 +758,14 @@ class SlaveStation(_Station):
         if hand.saturated():
             self.faults |= _SATURATED
         self._tally()
-        closure = float(hand.sigma()[0])
-        tau_int = float(hand.z_int()[0])
-        if math.isfinite(closure) and math.isfinite(tau_int):  # else: the last good ones
-            self._sigma[0] = closure
-            self._tau_int = tau_int
+        sigma, z = hand.sigma(), hand.z_int()
+        if bool(np.all(np.isfinite(sigma)) and np.all(np.isfinite(z))):  # else: the last good
+            self._sigma[:] = sigma
+            np.multiply(z, self._z_scale, out=self._z)
+            self._tau_int = float(self._z[0])
         else:
             self.faults |= _SENSOR
-        tau_int = self._tau_int
-        self._send(sigma=self._sigma, z=self._z, tau_int=tau_int)
+        self._send(sigma=self._sigma, z=self._z, tau_int=self._tau_int)
         if self.recorder is not None:
             self.recorder.hand(k, now, *self.hand_state())
 
@@ -770,6 +780,28 @@ class SlaveStation(_Station):
         elif now - self._steady_since >= self.auto_rearm:
             self.rearm()
         self._last_valid = now
+
+    def _passive(self, step: NDArray[np.float64]) -> None:
+        """The TDPA's parallel controller on the reference's step (k,), in place.
+
+        One coordinate: its velocity ``power_scale du/dt`` against ``-tau_int``, as seed 001's
+        one-motor port. Several: the scalar port on the motion's speed ``s = |w|``, ``w_i =
+        power_scale_i du_i/dt``, with the effort along it ``f = -z . w / s``; the port's speed
+        scales the whole step (the direction is kept).
+        """
+        scale = self._power / self.dt
+        if step.size == 1:
+            v = self.tdpa.admittance(-self._tau_int, float(step[0] * scale[0]), 0.0, self._act)
+            step[0] = v / scale[0]
+            return
+        w = step * scale
+        s = math.sqrt(float(w @ w))
+        if s == 0.0:
+            self.tdpa.admittance(0.0, 0.0, 0.0, self._act)
+            return
+        f = -float(self._z @ w) / s
+        v = self.tdpa.admittance(f, s, 0.0, self._act)
+        step *= v / s
 
     def hand_state(self) -> tuple[float, ...]:
         """The hand's state (:data:`~handsdvi.runtime.record.HAND_FIELDS`) after the step."""
@@ -832,6 +864,10 @@ class MasterStation(_Station):
         side.passivity = self.tdpa if self._books else None
         side.passivity_act = self._act
         self.tau_int, self.u_s = 0.0, 0.0
+        k = int(side.port.k)  # the slave's coordinates, as the port was built for
+        self._sigma = np.zeros(k)
+        self._u_s = np.zeros(k)  # the newest state: the slave's coordinates
+        self._z_s = np.zeros(k)  # and its interaction (the laws' scale)
         self._silent = False
         self._t0: float | None = None
         self.rearm_pending = bool(rearm)
@@ -839,10 +875,13 @@ class MasterStation(_Station):
         self._rearm_k = -REARM_EVERY
 
     def _refuse(self, m: Any) -> str | None:
-        """A state must carry the hand's one closure (the SoftHand's synergy)."""
-        if m.sigma.size == 1:
+        """A state must carry the slave's ``k`` coordinates (those the port was built for)."""
+        if m.sigma.size == self._sigma.size and m.z.size == self._sigma.size:
             return None
-        return f"STATE: expected k = 1 (the hand's closure), got k = {m.sigma.size}"
+        return (
+            f"STATE: expected k = {self._sigma.size} (the port's slave coordinates; start the "
+            f"master with the slave's --hand), got k = {m.sigma.size}"
+        )
 
     def _check_ack(self, m: Any, before_pairing: bool) -> str | None:
         """Whether a state answers this master's session, or none (a slave not yet paired).
@@ -860,12 +899,12 @@ class MasterStation(_Station):
         )
         return OTHER_SESSION
 
-    def _command(self, u: float) -> None:
-        self._sigma[0] = u
+    def _command(self, u: NDArray[np.float64]) -> None:
+        self._sigma[:] = u
         self._send(sigma=self._sigma)
 
-    def _state(self) -> tuple[float, float]:
-        return self.tau_int, self.u_s
+    def _state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return self._z_s, self._u_s
 
     def _rearm(self) -> None:
         """Ask for a re-arm while the slave's state is latched; done once it clears."""
@@ -889,6 +928,8 @@ class MasterStation(_Station):
         if m is not None:
             self.u_s = float(m.sigma[0])
             self.tau_int = m.tau_int
+            self._u_s[:] = m.sigma
+            self._z_s[:] = m.z
             if self._silent:
                 self._silent = False
                 self.faults &= ~_WATCHDOG

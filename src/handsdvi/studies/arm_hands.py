@@ -28,8 +28,9 @@ import numpy as np
 from handsdvi._mujoco import require_mujoco
 from handsdvi.devices.arm.model import ArmHand
 from handsdvi.devices.hands.planner import HandCloud, plan_grasp
+from handsdvi.devices.hands.scene import stiffen_servos
 from handsdvi.errors import ModelError
-from handsdvi.studies.grasp_suite import SuiteObject, _Command, stiffen_servos
+from handsdvi.studies.grasp_suite import SuiteObject, _Command
 
 __all__ = ["imported_arm_hand"]
 

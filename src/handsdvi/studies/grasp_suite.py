@@ -100,6 +100,7 @@ from handsdvi.devices.hands.planner import (
     plan_grasp,
     rank_plans,
 )
+from handsdvi.devices.hands.scene import attach_hand, stiffen_servos
 from handsdvi.errors import DataError, ModelError
 from handsdvi.kinematics.profiles import minimum_jerk
 
@@ -113,6 +114,7 @@ __all__ = [
     "SuiteParams",
     "TrialResult",
     "build_scene",
+    "choose_plan",
     "plan_grasp",
     "resolve_objects",
     "run_grasp_suite",
@@ -400,21 +402,6 @@ class _Command:
 
 # ---------------------------------------------------------------------- pose
 # ---------------------------------------------------------------------- scene
-def stiffen_servos(spec: Any, gain_scale: float, prefix: str = "") -> None:
-    """Multiply the bandwidth of the position servos named ``prefix...`` by ``gain_scale``.
-
-    ``kp`` by ``gain_scale**2`` and ``kv`` by ``gain_scale`` (still critically damped).
-    """
-    s = float(gain_scale)
-    for act in spec.actuators:
-        if act.name.startswith(prefix):
-            g, b = np.array(act.gainprm), np.array(act.biasprm)
-            g[0] *= s * s
-            b[1] *= s * s
-            b[2] *= s
-            act.gainprm, act.biasprm = g, b
-
-
 def build_scene(
     hand: Any, obj: SuiteObject, params: SuiteParams | None = None, R: FloatArray | None = None
 ) -> Any:
@@ -471,16 +458,7 @@ def build_scene(
     arm.data = arm_data
     arm.solref = [max(p.arm_timeconst, 2.0 * spec.option.timestep), 1.0]
     arm.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
-    try:
-        child = mj.MjSpec.from_string(hand.mjcf)
-    except ValueError as e:
-        raise ModelError(f"grasp suite: the hand MJCF of {hand.name!r} does not parse: {e}") from e
-    for g in list(child.worldbody.geoms):  # the hand's own scenery (floors): not the hand
-        child.delete(g)
-    try:
-        spec.attach(child, prefix=HAND_PREFIX, frame=mount.add_frame())
-    except ValueError as e:
-        raise ModelError(f"grasp suite: MuJoCo refused hand {hand.name!r}: {e}") from e
+    attach_hand(spec, hand, mount)
     if hand.servo:
         stiffen_servos(spec, p.gain_scale, HAND_PREFIX)
     body = world.add_body(name="object", pos=[0.0, 0.0, p.present_height])
@@ -565,9 +543,8 @@ def run_trial(
     if mapping == "all":
         raise DataError("run_trial: pass one mapping; 'all' is run_grasp_suite's")
     cmd = _command or _Command(h, mapping, obj.precision, preshape=p.preshape, squeeze=p.squeeze)
-    try:
-        plans = plan_grasp(h, cmd, obj)
-    except NoPlacementError as e:  # the mapped motion cannot close on this object: a failure
+    chosen = choose_plan(h, obj, cmd, p, mapping)
+    if isinstance(chosen, str):  # the mapped motion cannot close on this object: a failure
         return TrialResult(
             object=obj.name,
             mapping=mapping,
@@ -576,8 +553,24 @@ def run_trial(
             hold_time=0.0,
             shape_error=cmd.shape_error,
             wall_time=time.perf_counter() - t0,
-            extra={"reason": str(e)},
+            extra={"reason": chosen},
         )
+    best, model = chosen
+    return _stable_run(h, obj, mapping, cmd, best, p, model, observer, t0)
+
+
+def choose_plan(
+    h: Any, obj: SuiteObject, cmd: Any, p: SuiteParams, mapping: str = "auto"
+) -> tuple[GraspPlan, Any] | str:
+    """The planner's three stages (module docstring) for a closing motion ``cmd``.
+
+    ``cmd`` has ``A``, ``c``, ``at(s)`` and ``shape_error``. Returns the chosen plan and the
+    trial's scene, or the reason no placement closes on the object.
+    """
+    try:
+        plans = plan_grasp(h, cmd, obj)
+    except NoPlacementError as e:
+        return str(e)
     model = build_scene(h, obj, p, plans[0].R)
     p_obj = np.array([0.0, 0.0, p.present_height])
     ranked = rank_plans(model, h, cmd, plans, p.clearance, p_obj)
@@ -586,12 +579,13 @@ def run_trial(
         # the planner's own check: each of the best few grasped in a short simulated trial
         # (close, squeeze, release, lift 3 cm, hold 0.5 s); the trial proper runs the best
         probe = replace(p, lift=0.03, t_hold=0.5, success_lift=0.02, t_settle=0.1)
+        t0 = time.perf_counter()
         scored = []
         for k, cand in enumerate(ranked[: p.plan_trials]):
             r = _stable_run(h, obj, mapping, cmd, cand, probe, model, None, t0)
             scored.append(((r.success, r.hold_time, r.lift_height, -k), cand))
         best = max(scored, key=lambda sc: sc[0])[1]
-    return _stable_run(h, obj, mapping, cmd, best, p, model, observer, t0)
+    return best, model
 
 
 def _stable_run(

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from handsdvi._progress import Progress, Steps
+from handsdvi.devices.softhand.rig import SoftHandRig
 from handsdvi.errors import DataError
 from handsdvi.humans.operator import Grasp, GraspIntent, OperatorProfile
 from handsdvi.studies.benchmark import BENCHMARK_OBJECTS, TrialJudge, benchmark_summary, trial_setup
@@ -80,12 +81,15 @@ def run_teleop_trial(
         seed=setup.noise_seed,
         haptic_decimation=haptic_decimation,
     )
-    sim = session.rig.sim
+    rig = session.slave
+    if not isinstance(rig, SoftHandRig):
+        raise DataError(f"teleoperated benchmark: expected the SoftHand, got {type(rig).__name__}")
+    sim = rig.sim
     grasp = GraspIntent(profile, [Grasp(1.0, 0.0, 0.0, "power")], 1.0, 1.0, 0.0, 0.0)
     fist = grasp.grasps[0]
     judge = TrialJudge(sc)
     n = sc.n_steps
-    rec = TeleopRecord.empty(n, cal.basis.n_components) if record else None
+    rec = TeleopRecord.empty(n, cal.basis.n_components, 1) if record else None
     session.settle(grasp.posture(fist, 0.0))
     dt = session.dt
     k = 0

@@ -84,7 +84,7 @@ def run_session(
 ) -> TeleopRecord:
     """Run a session for ``duration`` s on an intended motion; return the record."""
     n = round(duration / session.dt)
-    rec = TeleopRecord.empty(n, session.port.calibration.basis.n_components)
+    rec = TeleopRecord.empty(n, session.port.calibration.basis.n_components, session.slave.k)
     session.settle(intent(0.0))
     dt = session.dt
     for k in range(n):
@@ -109,26 +109,41 @@ def force_directions(
 
     ``spread_deg``: the largest angle between a contact step's force direction and their mean;
     ``opposing_fraction``: the share of contact steps whose force opposes the finger's closing
-    direction. Contact steps up to ``t_max`` (s) count: the closing and the squeeze, before
-    the operator lets go.
+    direction; ``opposing_closing_fraction``: the same over the contact steps in which the
+    finger is closing (its velocity along the closing direction positive: issue 18's
+    "closing contact samples"). Contact steps up to ``t_max`` (s) count: the closing and the
+    squeeze, before the operator lets go.
     """
     F = rec.tip_force_desired
     norm = np.linalg.norm(F.reshape(-1, 3, 3), axis=-1)  # (n, 3)
-    out: dict[str, Any] = {"spread_deg": {}, "opposing_fraction": {}, "contact_steps": 0}
+    out: dict[str, Any] = {
+        "spread_deg": {},
+        "opposing_fraction": {},
+        "opposing_closing_fraction": {},
+        "contact_steps": 0,
+    }
     sel = rec.contact & (norm.max(axis=1) > 0.05 * max(float(norm.max()), 1e-12))
     sel &= rec.t <= t_max
     out["contact_steps"] = int(sel.sum())
     if not sel.any():
         for f in FINGERS:
             out["spread_deg"][f] = out["opposing_fraction"][f] = None
+            out["opposing_closing_fraction"][f] = None
         return out
     idx = np.flatnonzero(sel)
     tang = np.stack([_closing_tangent(cal, float(rec.u_m[i])) for i in idx]).reshape(-1, 3, 3)
     Fs = F[idx].reshape(-1, 3, 3)
+    Vs = rec.tip_vel[idx].reshape(-1, 3, 3)
     for j, f in enumerate(FINGERS):
         d = Fs[:, j]
         n = np.linalg.norm(d, axis=1)
         ok = n > 1e-9
+        closing = ok & (np.einsum("ij,ij->i", Vs[:, j], tang[:, j]) > 0)
+        out["opposing_closing_fraction"][f] = (
+            float(np.mean(np.einsum("ij,ij->i", d[closing], tang[closing, j]) < 0))
+            if closing.any()
+            else None
+        )
         if not ok.any():
             out["spread_deg"][f] = out["opposing_fraction"][f] = None
             continue
@@ -144,6 +159,47 @@ def _ball(d: float) -> ObjectSpec:
     return ObjectSpec("sphere", (d / 2,), name=f"ball-{round(100 * d)}cm")
 
 
+def observer_truth(
+    rec: TeleopRecord, truth: FloatArray, touching: NDArray[np.bool_]
+) -> dict[str, Any]:
+    """The slave's observed ``z_int`` against the simulator's truth over the touching samples.
+
+    ``nrmse_contact``: RMS of (observed - truth) over the samples in which the simulator has
+    the hand touching the object, over the truth's peak magnitude (per coordinate, the
+    largest), both of the truth low-passed as the observer is (30 rad/s, first order): the
+    contacts' own chatter and impacts lie above the observer's band.
+    """
+    out: dict[str, Any] = {"touch_steps": int(touching.sum()), "nrmse_contact": None}
+    if not touching.any():
+        return out
+    alpha = 1.0 - math.exp(-30.0 * float(rec.t[1] - rec.t[0]))
+    f = np.empty_like(truth)
+    f[0] = truth[0]
+    for i in range(1, truth.shape[0]):
+        f[i] = f[i - 1] + alpha * (truth[i] - f[i - 1])
+    err = rec.z_int[touching] - f[touching]
+    peak = np.maximum(np.abs(f[touching]).max(axis=0), 1e-12)
+    out["nrmse_contact"] = float(np.max(np.sqrt(np.mean(err**2, axis=0)) / peak))
+    out["peak_z_true"] = np.abs(f[touching]).max(axis=0).tolist()
+    return out
+
+
+class _TruthRecorder:
+    """The simulator's truth of a slave that offers it (``z_int_true``, ``in_contact``)."""
+
+    def __init__(self, session: TeleopSession, n: int) -> None:
+        slave = session.slave
+        self.available = hasattr(slave, "z_int_true") and hasattr(slave, "in_contact")
+        self.z = np.zeros((n, slave.k))
+        self.touching = np.zeros(n, dtype=bool)
+
+    def on_step(self, k: int, session: TeleopSession) -> None:
+        if self.available:
+            slave: Any = session.slave
+            self.z[k] = slave.z_int_true()
+            self.touching[k] = slave.in_contact()
+
+
 def run_balls(
     cal: Calibration,
     profile: OperatorProfile,
@@ -152,8 +208,14 @@ def run_balls(
     diameters: tuple[float, ...] = BALL_DIAMETERS,
     progress: Progress | None = None,
     decimation: int = 1,
+    hand: str = "softhand",
 ) -> list[ScenarioRun]:
-    """Seed 002 §IV-A: close on balls of several diameters; measure the force directions."""
+    """Seed 002 §IV-A: close on balls of several diameters; measure the force directions.
+
+    A slave that offers the simulator's truth (``z_int_true`` and ``in_contact``, as an
+    imported hand does) is also measured against it: ``touched`` (the hand touched the ball),
+    and :func:`observer_truth`.
+    """
     runs = []
     intent = GraspIntent(profile, [Grasp(1.0, 0.0, 0.0, "power")], 1.5, 1.5, 1.0, 0.3)
     bar = Steps(progress, len(diameters))
@@ -162,11 +224,17 @@ def run_balls(
             if not (math.isfinite(d) and 0.02 <= d <= 0.14):
                 raise DataError(f"ball diameter: expected 0.02-0.14 m, got {d}")
             obj = _ball(d)
-            s = TeleopSession(cal, profile, law, master, obj, haptic_decimation=decimation)
-            rec = run_session(s, intent, intent.duration)
+            s = TeleopSession(
+                cal, profile, law, master, obj, haptic_decimation=decimation, hand=hand
+            )
+            truth = _TruthRecorder(s, round(intent.duration / s.dt))
+            rec = run_session(s, intent, intent.duration, on_step=truth.on_step)
             run = ScenarioRun(obj.name, {"name": obj.name, "diameter": d}, rec)
             t_squeeze_end = intent.phases[0] + intent.phases[1]
             run.metrics = force_directions(rec, cal, t_squeeze_end)
+            if truth.available:
+                run.metrics["touched"] = bool(truth.touching.any())
+                run.metrics.update(observer_truth(rec, truth.z, truth.touching))
             run.metrics["peak_tau_int"] = float(np.max(rec.tau_int))
             run.metrics["peak_force"] = float(np.max(np.abs(rec.tip_force)))
             runs.append(run)
@@ -197,6 +265,7 @@ def run_deviate(
     master: str = "hglove",
     progress: Progress | None = None,
     decimation: int = 1,
+    hand: str = "softhand",
 ) -> list[ScenarioRun]:
     """A push lifts the index off the PC1 path; measure how far it goes and the restoring force."""
     intent = GraspIntent(profile, [Grasp(0.5, 0.0, 0.0, "half")], 1.0, 3.0, 0.0, 0.0)
@@ -208,7 +277,7 @@ def run_deviate(
 
     bar = Steps(progress, 1)
     try:
-        s = TeleopSession(cal, profile, law, master, None, haptic_decimation=decimation)
+        s = TeleopSession(cal, profile, law, master, None, haptic_decimation=decimation, hand=hand)
         rec = run_session(s, intent, 3.5, f_ext)
         bar.update(1)
     finally:
@@ -254,8 +323,8 @@ def steps_json(run: ScenarioRun, max_steps: int = MAX_JSON_STEPS) -> list[dict[s
                 "sigma_m": rec.sigma_m[k].tolist(),
                 "sigma1_cmd": float(rec.sigma1_cmd[k]),
                 "tau_int": float(rec.tau_int[k]),
-                "sigma_s": [float(rec.u_s[k])],  # the slave's k coordinates (the SoftHand: 1)
-                "z_int": [float(rec.tau_int[k])],  # its interaction in synergy space
+                "sigma_s": rec.sigma_s[k].tolist(),  # the slave's k coordinates
+                "z_int": rec.z_int[k].tolist(),  # its interaction in synergy space (own units)
                 "contact": bool(rec.contact[k]),
                 "fingers": fingers,
                 "object": run.obj,

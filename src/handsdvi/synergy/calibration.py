@@ -86,6 +86,7 @@ class Calibration:
     database: FloatArray
     user: str = "operator"
     _inv_range: float = field(init=False, repr=False)
+    spans: FloatArray = field(init=False, repr=False)
     _steps: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -113,6 +114,39 @@ class Calibration:
         steps = np.diff(db, axis=0)  # (n_db - 1, k): the interpolation in one multiply-add
         steps.setflags(write=False)
         object.__setattr__(self, "_steps", steps)
+        var = np.asarray(self.basis.variances, dtype=np.float64)
+        spans = 4.0 * np.sqrt(np.maximum(var, 0.0))
+        spans[0] = span
+        spans[spans <= 0.0] = 1.0  # a synergy of no variance: any unit
+        spans.setflags(write=False)
+        object.__setattr__(self, "spans", spans)
+
+    def normalise(self, sigma: FloatArray, out: FloatArray) -> FloatArray:
+        """The slave's coordinates ``u`` (``out.size`` of them) of a synergy pose (not clamped).
+
+        ``u_1`` is :meth:`closure`; ``u_i = 0.5 + sigma_i / span_i`` for ``i >= 2``, with
+        ``span_i`` four standard deviations of that synergy over the calibration grasps
+        (:attr:`spans`): plus and minus two of them are 1 and 0. Hot path (no allocation).
+        """
+        out[0] = (sigma[0] - self.sigma1_open) * self._inv_range
+        if out.size > 1:
+            k = out.size
+            np.divide(sigma[1:k], self.spans[1:k], out=out[1:])
+            out[1:] += 0.5
+        return out
+
+    def pose(self, u: FloatArray, out: FloatArray) -> FloatArray:
+        """The synergy pose (basis ``k``) of slave coordinates ``u`` (inverse of :meth:`normalise`).
+
+        The database's pose at closure ``u_1`` with ``sigma_i = (u_i - 0.5) span_i`` for the
+        slave's other coordinates (hot path).
+        """
+        self.setpoint(float(u[0]), out=out)
+        if u.size > 1:
+            k = u.size
+            np.subtract(u[1:], 0.5, out=out[1:k])
+            out[1:k] *= self.spans[1:k]
+        return out
 
     def closure(self, sigma1: float) -> float:
         """Normalised closure ``u`` of a ``sigma_1`` (not clamped; hot path)."""

@@ -3,5 +3,5 @@
 __all__ = ["SESSION_HANDS"]
 
 SESSION_HANDS = ("softhand",)
-"""The slaves (registry names) a :class:`~handsdvi.teleop.bilateral.TeleopSession` drives
-today (issue 18: any)."""
+"""The slaves the seed 002 teleoperated benchmark (``teleop --scenario benchmark``, the
+SoftHand's transport slide) runs on; ``balls`` and ``deviate`` take any slave."""

@@ -1,20 +1,24 @@
-"""The closed bilateral loop in simulation: operator, worn master, synergy port, SoftHand.
+"""The bilateral step: operator, master, synergy port, slave (any of each).
 
 One :meth:`TeleopSession.step` (1 ms) is the bilateral step of ../shared/DESIGN.md with a
-simulated person at one end and a simulated SoftHand at the other:
+simulated person at one end and a simulated slave at the other (the SoftHand by default; any
+:class:`~handsdvi.devices.base.Slave` of the registry, ``hand=``). :class:`MasterSide` is the
+operator's end, the same in the in-process session, the master station and the delayed bench:
 
 1. the operator's fingers move towards the intended posture under last step's rendered force
    (:class:`~handsdvi.humans.operator.SimulatedOperator`, finger impedance);
 2. the worn master follows the fingertips (closed-chain IK) and its encoders are read
    (:class:`~handsdvi.humans.worn.WornExoskeleton`);
-3. position channel: fingertips -> ``sigma_m = S_x^-1 (X - mean)`` -> closure, clamped,
-   rate-limited (:class:`~handsdvi.control.port.SynergyPort`) -> the SoftHand's reference;
-4. force channel, on the interaction torque the SoftHand's observer estimated in its last
-   period: the force law's ``z`` -> ``F = S_x^-T z`` -> ``tau = J_a^T F`` saturated by the
-   master (:meth:`ExoskeletonMaster.render`); what the actuated joints produce is the force
-   felt at step 1 of the next period;
-5. the SoftHand's 1 kHz motor loop runs one period on the new reference
-   (:func:`~handsdvi.devices.softhand.rig.make_rig`).
+   A master that is not an exoskeleton (a data glove replaying a recording) is read as it is:
+   no operator moves it, and it renders nothing;
+3. position channel: fingertips -> ``sigma_m = S_x^-1 (X - mean)`` -> the slave's ``k``
+   coordinates, clamped, rate-limited (:class:`~handsdvi.control.port.SynergyPort`) -> the
+   slave's reference (:meth:`Slave.command`);
+4. force channel, on the interaction the slave estimated in its last period (``z_int``, k
+   values, brought to the laws' scale by :attr:`Slave.z_scale`): the force law's ``z`` ->
+   ``F = S_x^-T z`` -> ``tau = J_a^T F`` saturated by the master (:meth:`Master.render`); what
+   the actuated joints produce is the force felt at step 1 of the next period;
+5. the slave runs one period on the new reference (:meth:`Slave.step`).
 
 Steps 1-4 (the haptic side) may run at a lower rate than the SoftHand
 (``haptic_decimation``); the reference and the force are held in between.
@@ -22,7 +26,7 @@ Steps 1-4 (the haptic side) may run at a lower rate than the SoftHand
 Safety (the master side; the SoftHand's own supervisor guards its motor). A master reading
 that is not finite or lies outside the mechanical range (an encoder fault) trips the session's
 supervisor, latched until :meth:`TeleopSession.reset_fault`: the operator gets zero force from
-then on and the SoftHand holds its last valid reference. The reason is kept in
+then on and the slave holds its last valid reference. The reason is kept in
 :attr:`TeleopSession.fault`.
 """
 
@@ -38,13 +42,17 @@ from numpy.typing import NDArray
 from handsdvi.control.force_laws import make_law
 from handsdvi.control.passivity import TdpaPort
 from handsdvi.control.port import SynergyPort
+from handsdvi.devices.base import Master, Slave
+from handsdvi.devices.masters.base import ExoskeletonMaster
 from handsdvi.devices.objects import ObjectSpec
-from handsdvi.devices.softhand.identification import identified_model
-from handsdvi.devices.softhand.rig import DT, make_rig
+from handsdvi.devices.registry import make_master, make_slave
 from handsdvi.errors import DataError, DeviceError
 from handsdvi.humans.operator import OperatorProfile, SimulatedOperator
-from handsdvi.humans.worn import WornExoskeleton, worn_master
+from handsdvi.humans.worn import WornExoskeleton
 from handsdvi.synergy.calibration import Calibration
+
+DT = 1e-3
+"""The session's period (s): the slaves' 1 kHz loop."""
 
 __all__ = ["MasterSide", "TeleopRecord", "TeleopSession"]
 
@@ -72,7 +80,10 @@ class TeleopRecord:
         Master fingertips (m), their velocity (m/s), the force felt (rendered) and the port's
         desired force (N).
     residual : (n,)
-        Largest fingertip residual of the worn master's IK (m).
+        Largest fingertip residual of the worn master's IK (m; 0 for a master not worn).
+    sigma_s, z_int : (n, k_s)
+        The slave's measured coordinates and its interaction (its own units, before
+        ``z_scale``); ``u_s`` and ``tau_int`` are their first columns in the laws' scale.
     """
 
     t: FloatArray
@@ -87,32 +98,40 @@ class TeleopRecord:
     tip_force: FloatArray
     tip_force_desired: FloatArray
     residual: FloatArray
+    sigma_s: FloatArray
+    z_int: FloatArray
 
     @classmethod
-    def empty(cls, n: int, k: int) -> TeleopRecord:
-        """Preallocated record for ``n`` steps and ``k`` synergies."""
+    def empty(cls, n: int, k: int, k_s: int = 1) -> TeleopRecord:
+        """Preallocated record for ``n`` steps, ``k`` synergies, a slave of ``k_s``."""
         z = np.zeros
         return cls(
             z(n), z((n, k)), z(n), z(n), z(n), z(n), np.zeros(n, dtype=bool),
-            z((n, 9)), z((n, 9)), z((n, 9)), z((n, 9)), z(n),
+            z((n, 9)), z((n, 9)), z((n, 9)), z((n, 9)), z(n), z((n, k_s)), z((n, k_s)),
         )  # fmt: skip
 
 
 class MasterSide:
-    """The operator's end of the bilateral step: operator, worn master and synergy port.
+    """The operator's end of the bilateral step: operator, master and synergy port.
 
     Steps 1-4 of the module docstring, run once per haptic period by :meth:`step`, with the
-    slave reached through two callables: ``command(closure)`` sends the position channel's
-    reference, ``slave_state()`` returns ``(tau_int, u_s)``, the slave's last interaction
-    torque and normalised closure. :class:`TeleopSession` wires them to a SoftHand in the same
-    process; :class:`~handsdvi.runtime.stations.MasterStation` to a link.
+    slave reached through two callables: ``command(u)`` sends the position channel's reference
+    (k,), ``slave_state()`` returns ``(z_int, u_s)``, the slave's last interaction and
+    coordinates (k each, or two floats for a one-coordinate slave), in the laws' scale.
+    :class:`TeleopSession` wires them to a slave in the same process;
+    :class:`~handsdvi.runtime.stations.MasterStation` to a link.
 
     Parameters
     ----------
-    calibration, profile, law, master, law_params, rate_limit
+    calibration, profile, law, law_params, rate_limit
         As :class:`TeleopSession`.
+    master : str or Master
+        A registered master (``hglove``, ``hexotrac``, ``glove:FILE``) or one built already.
+        An exoskeleton is worn by a simulated operator; any other master is read as it is.
     dt : float
         The haptic period (s).
+    k : int
+        The slave's synergy coordinates.
     """
 
     def __init__(
@@ -120,10 +139,11 @@ class MasterSide:
         calibration: Calibration,
         profile: OperatorProfile,
         law: str = "impedance",
-        master: str = "hglove",
+        master: str | Master = "hglove",
         law_params: dict[str, float] | None = None,
         rate_limit: float = 2.0,
         dt: float = DT,
+        k: int = 1,
     ) -> None:
         if calibration.basis.n_dims != 9:
             raise DataError(
@@ -131,11 +151,14 @@ class MasterSide:
                 f"{calibration.basis.n_dims}-D; calibrate with `handsdvi calibrate`"
             )
         self.dt = dt
-        self.operator = SimulatedOperator(profile)
-        self.master = worn_master(master, dt)
-        self.worn = WornExoskeleton(self.master, self.operator)
+        self.master: Master = make_master(master, dt) if isinstance(master, str) else master
+        self.operator: SimulatedOperator | None = None
+        self.worn: WornExoskeleton | None = None
+        if isinstance(self.master, ExoskeletonMaster):
+            self.operator = SimulatedOperator(profile)
+            self.worn = WornExoskeleton(self.master, self.operator)
         self.port = SynergyPort(
-            calibration, make_law(law, calibration, **(law_params or {})), dt, rate_limit
+            calibration, make_law(law, calibration, **(law_params or {})), dt, rate_limit, k=k
         )
         self.fault: str | None = None
         self.saturated = False  # the last render scaled a finger down to its torque limits
@@ -149,35 +172,47 @@ class MasterSide:
         self.passivity: TdpaPort | None = None  # the force channel's TDPA port (stations)
         self.passivity_act = True  # False: book the channel's energy, change nothing
 
+    @property
+    def residual(self) -> float:
+        """The worn master's largest IK residual (m; 0 for a master not worn)."""
+        return 0.0 if self.worn is None else float(self.worn.residual)
+
     def settle(self, q: FloatArray) -> None:
         """Start with the operator at rest in posture ``q`` (20,) and the port at its closure."""
-        self.operator.reset(q)
-        self.worn.settle()
+        if self.operator is not None and self.worn is not None:
+            self.operator.reset(q)
+            self.worn.settle()
         X = self.master.read().X
         self.port.position(X)
-        self.port.reset(min(max(self.port.u_m, 0.0), 1.0))
+        self.port.reset(self.port.u_master)
         self.X[:] = X
         self.X_dot[:] = 0.0
 
     def _read_master(self) -> tuple[FloatArray, FloatArray] | None:
-        self.worn.track(self.operator.fingertips())
-        q = self.worn.q
-        if self.encoder_fault is not None:
-            q[1] = self.encoder_fault  # a corrupted reading, as a broken encoder would give
-        try:
-            self.master.set_encoders(q)
-        except (DataError, DeviceError) as exc:
-            self.fault = f"master encoders: {exc}"
+        if self.worn is not None and self.operator is not None:
+            self.worn.track(self.operator.fingertips())
+            q = self.worn.q
+            if self.encoder_fault is not None:
+                q[1] = self.encoder_fault  # a corrupted reading, as a broken encoder would give
+            try:
+                self.worn.master.set_encoders(q)
+            except (DataError, DeviceError) as exc:
+                self.fault = f"master encoders: {exc}"
+                return None
+            m = self.master.read()  # the encoders were checked as they were set
+            return m.q, m.X
+        m = self.master.read()  # a master not worn: its driver's reading, checked here
+        if not (np.all(np.isfinite(m.q)) and np.all(np.isfinite(m.X))):
+            self.fault = "master reading: non-finite joint angles or fingertips"
             return None
-        m = self.master.read()
         return m.q, m.X
 
     def step(
         self,
         q_int: FloatArray,
         F_ext: FloatArray | None,
-        command: Callable[[float], object],
-        slave_state: Callable[[], tuple[float, float]],
+        command: Callable[[FloatArray], object],
+        slave_state: Callable[[], tuple[FloatArray | float, FloatArray | float]],
         render: bool = True,
     ) -> None:
         """One haptic period towards the intended posture ``q_int`` (20,).
@@ -188,7 +223,8 @@ class MasterSide:
         F_op = self.F_felt if self.fault is None else self._zero
         if F_ext is not None:
             F_op = F_op + F_ext
-        self.operator.step(self.dt, q_int, F_op)
+        if self.operator is not None:
+            self.operator.step(self.dt, q_int, F_op)
         reading = None if self.fault is not None else self._read_master()
         if reading is None:  # supervisor: zero force to the operator, the slave holds
             self.F_felt[:] = 0.0
@@ -202,8 +238,8 @@ class MasterSide:
         self.X[:] = X
         port = self.port
         command(port.position(X))
-        tau_int, u_s = slave_state()
-        self.F_des[:] = port.force(tau_int, u_s) if render else 0.0
+        z_int, u_s = slave_state()
+        self.F_des[:] = port.force(z_int, u_s) if render else 0.0
         if self.passivity is not None:
             self._passive(self.F_des)
         r = self.master.render(self.F_des, q)
@@ -236,7 +272,7 @@ class MasterSide:
 
 
 class TeleopSession:
-    """A simulated operator wearing a master, driving the simulated SoftHand.
+    """A simulated operator with a master, driving a slave (the simulated SoftHand by default).
 
     Parameters
     ----------
@@ -246,19 +282,23 @@ class TeleopSession:
         The operator.
     law : str
         Force law name (``brygo``, ``impedance``, or any registered one).
-    master : {"hglove", "hexotrac"}
+    master : str or Master
+        ``hglove``, ``hexotrac``, ``glove:FILE`` (a recording replayed) or a built master.
     obj : ObjectSpec, optional
-        Object at the SoftHand.
+        Object at the slave.
     law_params : dict, optional
         Parameters of the law.
     rate_limit : float
-        Closure rate limit of the position channel (1/s).
+        Rate limit of the position channel (1/s).
     transport : bool
         Give the SoftHand its horizontal transport slide.
     seed : int
-        Current-sensor noise seed.
+        Sensor noise seed.
     haptic_decimation : int
-        The haptic side runs every this many SoftHand periods (1: 1 kHz, 2: 500 Hz).
+        The haptic side runs every this many slave periods (1: 1 kHz, 2: 500 Hz).
+    hand : str or Slave
+        A registered slave (:func:`~handsdvi.devices.registry.make_slave`: ``softhand``,
+        ``pneumatic``, an imported hand's name or model path) or one built already.
     """
 
     def __init__(
@@ -266,13 +306,14 @@ class TeleopSession:
         calibration: Calibration,
         profile: OperatorProfile,
         law: str = "impedance",
-        master: str = "hglove",
+        master: str | Master = "hglove",
         obj: ObjectSpec | None = None,
         law_params: dict[str, float] | None = None,
         rate_limit: float = 2.0,
         transport: bool = False,
         seed: int = 0,
         haptic_decimation: int = 1,
+        hand: str | Slave = "softhand",
     ) -> None:
         if (
             isinstance(haptic_decimation, bool)
@@ -283,16 +324,29 @@ class TeleopSession:
                 f"haptic_decimation: expected an integer >= 1, got {haptic_decimation!r}"
             )
         self.haptic_decimation = int(haptic_decimation)
-        self.dt = DT
+        if isinstance(hand, Slave):
+            self.slave: Slave = hand
+        else:
+            self.slave = make_slave(hand, obj=obj, seed=seed, transport=transport)
+        self.dt = self.slave.dt
         self.side = MasterSide(
-            calibration, profile, law, master, law_params, rate_limit, DT * self.haptic_decimation
+            calibration,
+            profile,
+            law,
+            master,
+            law_params,
+            rate_limit,
+            self.dt * self.haptic_decimation,
+            k=self.slave.k,
         )
         self.operator, self.master, self.worn = self.side.operator, self.side.master, self.side.worn
         self.port = self.side.port
-        self.rig = make_rig(obj, identified_model(), seed=seed, transport=transport)
+        self.rig = self.slave  # the name of earlier releases (the SoftHand's rig)
         self.obj = obj
         self._tick = 0
         self.time = 0.0
+        self._z = np.zeros(self.slave.k)
+        self._z_scale = np.array(self.slave.z_scale, dtype=np.float64)
 
     @property
     def fault(self) -> str | None:
@@ -316,8 +370,10 @@ class TeleopSession:
         """Clear a latched master fault (after the operator checked the device)."""
         self.side.fault = None
 
-    def _slave_state(self) -> tuple[float, float]:
-        return self.rig.tau_int(), self.rig.closure()
+    def _slave_state(self) -> tuple[FloatArray, FloatArray]:
+        """The slave's interaction in the laws' scale and its coordinates (k each)."""
+        np.multiply(self.slave.z_int(), self._z_scale, out=self._z)
+        return self._z, self.slave.sigma()
 
     def step(
         self,
@@ -328,26 +384,29 @@ class TeleopSession:
     ) -> None:
         """One 1 ms step towards the intended posture ``q_int`` (20,).
 
-        The SoftHand steps every time; the haptic side (operator, master, port) every
+        The slave steps every time; the haptic side (operator, master, port) every
         ``haptic_decimation``-th time, holding its command and force in between. With ``rec``,
         the step's values are written at index ``k``. ``F_ext`` (9,), operator frame, is an
         external push on the operator's fingertips (N), added to the rendered force.
         """
-        side = self.side
+        side, slave = self.side, self.slave
         if self._tick == 0:
-            side.step(q_int, F_ext, self.rig.command_closure, self._slave_state)
+            side.step(q_int, F_ext, slave.command, self._slave_state)
         self._tick = (self._tick + 1) % self.haptic_decimation
-        rig, port = self.rig, self.port
-        rig.step()  # the last valid command: the slave holds it while the master is faulty
+        port = self.port
+        slave.step()  # the last valid command: the slave holds it while the master is faulty
         if rec is not None:
+            sigma, z = slave.sigma(), slave.z_int()
             rec.t[k] = self.time
             rec.sigma_m[k] = port.sigma_m
             rec.sigma1_cmd[k] = port.u_cmd
             rec.u_m[k] = port.u_m
-            rec.u_s[k] = rig.closure()
-            rec.tau_int[k] = rig.tau_int()
-            rec.contact[k] = rig.loop.contact.in_contact
-            rec.residual[k] = self.worn.residual
+            rec.u_s[k] = sigma[0]
+            rec.tau_int[k] = z[0] * self._z_scale[0]
+            rec.sigma_s[k] = sigma
+            rec.z_int[k] = z
+            rec.contact[k] = slave.contact()
+            rec.residual[k] = side.residual
             rec.tip_pos[k] = side.X
             rec.tip_vel[k] = side.X_dot
             rec.tip_force[k] = side.F_felt
@@ -356,5 +415,5 @@ class TeleopSession:
 
     @property
     def healthy(self) -> bool:
-        """No latched fault and the SoftHand's supervisor running."""
-        return self.fault is None and math.isfinite(self.rig.loop.tau_int)
+        """No latched fault and the slave's interaction finite."""
+        return self.fault is None and bool(np.all(np.isfinite(self.slave.z_int())))

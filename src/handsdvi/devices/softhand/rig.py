@@ -92,6 +92,10 @@ class SoftHandRig(OneMotorSlave):
         """The observer's interaction torque (N m, motor side)."""
         return float(self.loop.tau_int)
 
+    def contact(self) -> bool:
+        """The motor loop's contact detector (seed 004 §III)."""
+        return bool(self.loop.contact.in_contact)
+
     def saturated(self) -> bool:
         """Whether the last current command was at the motor's limit."""
         return abs(self.slave.last_current_cmd) >= self.slave.motor.i_max
