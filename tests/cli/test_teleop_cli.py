@@ -54,6 +54,7 @@ def test_calibrate_writes_a_versioned_file(tmp_path: Path) -> None:
         (("teleop", "--sim", "--operator", "nowhere.npz"), "handsdvi calibrate --user"),
         (("demo", "--law", "spring"), "--law"),
         (("demo", "--hand", "no-such-hand"), "--hand: expected one of softhand, pneumatic"),
+        (("demo", "--hand", "pneumatic"), "--hand pneumatic: the benchmark needs a hand that"),
         (("teleop", "--sim", "--haptic-rate", "300"), "--haptic-rate"),
         (("teleop", "--sim", "--hand", "no-such-hand"), "--hand: expected one of softhand"),
         (("teleop", "--sim", "--master", "glove"), "--master: expected one of hglove, hexotrac, "),
@@ -86,3 +87,26 @@ def test_main_job_demo(tmp_path: Path) -> None:
     assert report["mean_score"] == doc["mean_score"]
     for name in ("sigma.png", "forces.png", "scores.png"):
         assert (tmp_path / "demo" / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_teleop_balls_on_an_imported_hand_json() -> None:
+    """Issue 18's interface: ``--hand NAME``; summary.hand, summary.synergies, per-step k lists."""
+    r = run("teleop", "--sim", "--hand", "allegro-right", "--scenario", "balls", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    s = doc["summary"]
+    assert (s["hand"], s["synergies"]) == ("allegro-right", 1)
+    for run_metrics in s["runs"].values():
+        assert run_metrics["touched"] and run_metrics["nrmse_contact"] <= 0.15
+    step = doc["steps"][-1]
+    assert len(step["sigma_s"]) == len(step["z_int"]) == 1
+
+
+@pytest.mark.slow
+def test_main_job_demo_on_an_imported_hand(tmp_path: Path) -> None:
+    r = run("demo", "--hand", "allegro-right", "--trials", "2", "--out", str(tmp_path), "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["hand"] == "allegro-right" and len(doc["scores"]) == 8
+    assert all(len(v) == 2 for v in doc["scores"].values()) and doc["mean_score"] >= 0.8
+    assert (tmp_path / "demo" / "scores.png").read_bytes()[:4] == b"\x89PNG"

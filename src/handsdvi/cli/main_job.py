@@ -61,7 +61,7 @@ def demo(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:
     """Calibrate a simulated operator and teleoperate the SoftHand through the grasp benchmark."""
-    from handsdvi.cli.teleop import _print_summary, haptic_decimation, load_or_calibrate
+    from handsdvi.cli.teleop import haptic_decimation, load_or_calibrate
     from handsdvi.control.force_laws import law_names
     from handsdvi.studies.teleop_benchmark import run_teleop_benchmark
     from handsdvi.viz.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
@@ -109,6 +109,13 @@ def demo(
         **bench.summary(),
         "figures": figures,
     }
+    _report(summary, dest, json)
+
+
+def _report(summary: dict[str, Any], dest: Path, json: bool) -> None:
+    """Write ``dest/report.json`` (atomically); print the JSON or the score table."""
+    from handsdvi.cli.teleop import _print_summary
+
     with atomic_write(dest / "report.json") as fh:
         fh.write(jsonlib.dumps(_clean(summary), indent=1).encode())
     if json:
@@ -130,7 +137,6 @@ def _imported_demo(
     procedure: str,
 ) -> None:
     """The benchmark on an imported hand (:mod:`handsdvi.studies.hand_benchmark`)."""
-    from handsdvi.cli.teleop import _print_summary
     from handsdvi.studies.benchmark import benchmark_summary
     from handsdvi.studies.hand_benchmark import run_hand_benchmark
     from handsdvi.viz.teleop_plots import plot_scores
@@ -157,10 +163,4 @@ def _imported_demo(
         "trials": bench["trials"],
         "figures": {"scores": str(plot_scores(bench["scores"], dest / "scores.png"))},
     }
-    with atomic_write(dest / "report.json") as fh:
-        fh.write(jsonlib.dumps(_clean(summary), indent=1).encode())
-    if json:
-        print_json(summary)
-        return
-    _print_summary(summary)
-    console.print(f"report and figures in {dest}/")
+    _report(summary, dest, json)

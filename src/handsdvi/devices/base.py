@@ -17,7 +17,11 @@ if TYPE_CHECKING:
 
     from handsdvi.devices.masters.base import MasterMeasurement, RenderResult
 
-__all__ = ["HandAdapter", "InnerLoop", "Master", "Slave", "Supervisor"]
+__all__ = ["FIRM_TORQUE", "HandAdapter", "InnerLoop", "Master", "Slave", "Supervisor"]
+
+FIRM_TORQUE = 0.05
+"""The SoftHand's motor torque of a firm grasp (N m): the scale the force laws were tuned on,
+to which every slave's :attr:`Slave.z_scale` brings its interaction."""
 
 
 class InnerLoop(Protocol):

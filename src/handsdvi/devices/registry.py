@@ -116,11 +116,11 @@ def check_master(name: str, option: str = "--master") -> None:
 
 
 SENSING = {
-    "softhand": (1, "motor current and encoder (interaction-torque observer, seed 004)"),
-    "pneumatic": (2, "chamber pressures and bending sensors (seed 003)"),
+    "softhand": (1, "motor current (torque observer)"),
+    "pneumatic": (2, "chamber pressures, bending"),
 }
 """Each registered slave's synergy count and its interaction sensing."""
-IMPORTED_SENSING = (1, "joint encoders and servo efforts (joint interaction observer)")
+IMPORTED_SENSING = (1, "joint encoders, servo efforts")
 """An imported servo hand's (its default ``k``: the first inherited synergy)."""
 
 

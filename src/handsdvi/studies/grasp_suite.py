@@ -7,7 +7,7 @@ a mapping (:func:`~handsdvi.mapping.make_mapping` on the hand in actuation coord
 :class:`~handsdvi.mapping.ActuatedHand`) and the robot grasps, lifts 10 cm and holds 3 s each
 object of a set, in MuJoCo, with real contact physics.
 
-Results (tests/sim/test_grasp_suite.py, default object set): Allegro with the joint mapping
+Results (tests/studies/test_grasp_suite.py, default object set): Allegro with the joint mapping
 7/7, LEAP with the virtual sphere 7/7, Schunk SVH with the joint mapping 6/7, Barrett with the
 virtual sphere 7/7; ``handsdvi grasp-suite --hand NAME --mapping all`` runs the four mappings.
 The outcome of one trial is sensitive to small changes of the planned placement (objects
@@ -109,6 +109,7 @@ logger = logging.getLogger(__name__)
 __all__ = [
     "DEFAULT_OBJECTS",
     "SUITE_MAPPINGS",
+    "ClosingMotion",
     "GraspPlan",
     "SuiteObject",
     "SuiteParams",
@@ -347,7 +348,27 @@ def _open(hand: Any) -> Any:
 
 
 # ---------------------------------------------------------------------- commands
-class _Command:
+class ClosingMotion:
+    """A closing motion sampled at closures ``c`` (n,): actuator postures ``A`` (n, n_a).
+
+    What the planner reads (``A``, ``c``) and the trial commands (:meth:`at`);
+    ``shape_error`` is the mapping's (m; 0 where the motion is the robot's own).
+    """
+
+    A: FloatArray
+    c: FloatArray
+    shape_error: float = 0.0
+
+    def at(self, s: float) -> FloatArray:
+        """Actuator targets at closure ``s`` in [0, 1] (linear between samples)."""
+        x = min(max(s, 0.0), 1.0) * (len(self.c) - 1)
+        i = min(int(x), len(self.c) - 2)
+        w = x - i
+        out: FloatArray = (1.0 - w) * self.A[i] + w * self.A[i + 1]
+        return out
+
+
+class _Command(ClosingMotion):
     """The closing motion of one grasp type, mapped onto the hand (sampled, 101 points).
 
     The human pre-shapes (opens beyond the relaxed hand, closure ``preshape`` < 0, as the grip
@@ -390,14 +411,6 @@ class _Command:
             err2 += float(np.mean(np.sum((x_r - x_h) ** 2, axis=1)))
         self.A = A
         self.shape_error = math.sqrt(err2 / n)
-
-    def at(self, s: float) -> FloatArray:
-        """Actuator targets at closure ``s`` in [0, 1] (linear between samples)."""
-        x = min(max(s, 0.0), 1.0) * (len(self.c) - 1)
-        i = min(int(x), len(self.c) - 2)
-        w = x - i
-        out: FloatArray = (1.0 - w) * self.A[i] + w * self.A[i + 1]
-        return out
 
 
 # ---------------------------------------------------------------------- pose

@@ -47,7 +47,7 @@ from handsdvi.errors import DataError
 from handsdvi.humans.operator import Grasp, GraspIntent, OperatorProfile
 from handsdvi.kinematics.profiles import minimum_jerk
 from handsdvi.studies.benchmark import BENCHMARK_OBJECTS, HOLD_TOLERANCE, LIFT_FRACTION
-from handsdvi.studies.grasp_suite import SuiteObject, SuiteParams, choose_plan
+from handsdvi.studies.grasp_suite import ClosingMotion, SuiteObject, SuiteParams, choose_plan
 from handsdvi.synergy.calibration import Calibration
 from handsdvi.teleop.bilateral import MasterSide
 
@@ -84,19 +84,11 @@ def benchmark_object(spec: ObjectSpec) -> SuiteObject:
     )
 
 
-class _Motion:
-    """The slave's closing motion as the suite's planner reads it (``A``, ``c``, ``at``)."""
+class _Motion(ClosingMotion):
+    """The slave's closing motion along its first synergy (the planner's and the probes')."""
 
     def __init__(self, syn: HandSynergies) -> None:
         self.A, self.c = syn.closing_motion()
-        self.shape_error = 0.0
-
-    def at(self, s: float) -> FloatArray:
-        x = min(max(s, 0.0), 1.0) * (len(self.c) - 1)
-        i = min(int(x), len(self.c) - 2)
-        w = x - i
-        out: FloatArray = (1.0 - w) * self.A[i] + w * self.A[i + 1]
-        return out
 
 
 def _trial(
@@ -225,8 +217,11 @@ def run_hand_benchmark(
     progress: Progress | None = None,
     params: HandBenchmarkParams | None = None,
     seed: int = 0,
+    closure: float = 1.0,
 ) -> dict[str, Any]:
     """Run the benchmark on the imported hand ``hand`` (a name or a model path).
+
+    ``closure``: how far the operator means to close (1: the power grasp; 0: not at all).
 
     Returns
     -------
@@ -256,7 +251,7 @@ def run_hand_benchmark(
     syn = HandSynergies(h, k=1)
     motion = _Motion(syn)
     suite = SuiteParams(timestep=1e-3, t_hold=1.0)
-    intent = GraspIntent(profile, [Grasp(1.0, 0.0, 0.0, "power")], p.t_close, 1e3, 0.0, 0.0)
+    intent = GraspIntent(profile, [Grasp(closure, 0.0, 0.0, "power")], p.t_close, 1e3, 0.0, 0.0)
     scores: dict[str, list[float]] = {}
     rows: list[dict[str, Any]] = []
     bar = Steps(progress, len(names) * int(trials))

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from handsdvi._mujoco import require_mujoco
 from handsdvi.control.safety import SAFETY_CODES, ReferenceSupervisor
-from handsdvi.devices.base import Slave
+from handsdvi.devices.base import FIRM_TORQUE, Slave
 from handsdvi.devices.hands.observer import JointInteractionObserver, contact_effort
 from handsdvi.devices.hands.planner import HAND_PREFIX
 from handsdvi.devices.hands.synergy_drive import HandSynergies
@@ -37,8 +37,6 @@ __all__ = ["FIRM_FORCE", "FIRM_TORQUE", "ImportedHandSlave", "make_imported_slav
 
 FloatArray = NDArray[np.float64]
 
-FIRM_TORQUE = 0.05
-"""The SoftHand's motor torque of a firm grasp (N m): the scale the force laws were tuned on."""
 FIRM_FORCE = 3.0
 """A firm grasp's force at each fingertip (N): an imported hand's effort of that maps to
 :data:`FIRM_TORQUE`."""

@@ -35,7 +35,7 @@ The ripple. A valve pulse overshoots its target by the filling rate times the sa
 the leak then drains the closed chamber to ``P_ref - db``, the inlet opens again, and the
 pressure saw-tooths about the reference: with the defaults 1.7-3.0 kPa peak to peak from 5 to
 80 kPa, 1-14 refills a second, the mean 0.1-0.7 kPa below the reference, and a step from
-0 kPa inside its ripple band within 60 ms (tests/sim/test_pneumatic_sim.py measures them).
+0 kPa inside its ripple band within 60 ms (tests/devices/test_pneumatic_sim.py measures them).
 This is what §4.3 says of Fig. 14(b): fluctuations from the abrupt switches, and grasps
 "without obvious vibrations". With a valve delay of one sample (1 ms) the overshoot exceeds
 the deadband, the exhaust answers the inlet and the valves chatter in a limit cycle at

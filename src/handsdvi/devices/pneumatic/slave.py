@@ -113,7 +113,7 @@ from numpy.typing import ArrayLike, NDArray
 from handsdvi._checks import check_float
 from handsdvi._mujoco import require_mujoco
 from handsdvi.control.safety import SAFETY_CODES, ReferenceSupervisor
-from handsdvi.devices.base import Slave
+from handsdvi.devices.base import FIRM_TORQUE, Slave
 from handsdvi.devices.pneumatic.actuation import MODELS, P_MAX, angle_range, pressures
 from handsdvi.devices.pneumatic.kinematics import (
     ACTUATOR_OF_JOINT,
@@ -145,9 +145,6 @@ FloatArray = NDArray[np.float64]
 COORDINATES: tuple[str, str] = ("closure", "precision")
 """The two coordinates: the overall closure (synergy 1); the thumb and index against the ring
 and little finger (synergy 2)."""
-FIRM_TORQUE = 0.05
-"""The SoftHand's motor torque of a firm grasp (N m): the scale the force laws were tuned on
-(as :data:`handsdvi.devices.hands.slave.FIRM_TORQUE`)."""
 CONTACT_LEVEL = 0.25
 """The share of a firm grasp (on some coordinate) above which :meth:`PneumaticSlave.contact`
 says the hand touches something: above what the hand's own motion and its regulators' ripple

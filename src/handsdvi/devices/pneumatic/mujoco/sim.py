@@ -21,7 +21,7 @@ last stage started, and follows the object's position *in the palm frame* (the h
 so this is its position relative to the hand) for ``hold_s``: the object is held while it
 stays within ``tolerance`` of where it was at release.
 
-The tripod (tests/sim/test_pneumatic_sim.py)
+The tripod (tests/devices/test_pneumatic_sim.py)
 --------------------------------------------
 A ping-pong ball (:data:`PING_PONG`) presented at :data:`TRIPOD_PLACEMENT` and grasped with
 ``staged_schedule(TRIPOD_KPA)`` (delays 0.3 and 0.5 s) stays the 10 s in both mounts: after
