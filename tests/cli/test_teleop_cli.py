@@ -89,15 +89,15 @@ def test_main_job_demo(tmp_path: Path) -> None:
         assert (tmp_path / "demo" / name).read_bytes()[:4] == b"\x89PNG"
 
 
-def test_teleop_balls_on_an_imported_hand_json() -> None:
-    """Issue 18's interface: ``--hand NAME``; summary.hand, summary.synergies, per-step k lists."""
-    r = run("teleop", "--sim", "--hand", "allegro-right", "--scenario", "balls", "--json")
+def test_teleop_on_an_imported_hand_json() -> None:
+    """Issue 18's interface: ``--hand NAME``; summary.hand, summary.synergies, per-step k lists
+    (the balls on imported hands: tests/teleop/test_balls_imported.py)."""
+    r = run("teleop", "--sim", "--hand", "allegro-right", "--scenario", "deviate", "--json")
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     s = doc["summary"]
     assert (s["hand"], s["synergies"]) == ("allegro-right", 1)
-    for run_metrics in s["runs"].values():
-        assert run_metrics["touched"] and run_metrics["nrmse_contact"] <= 0.15
+    assert s["runs"]["deviate"]["deviation_peak"] > 0
     step = doc["steps"][-1]
     assert len(step["sigma_s"]) == len(step["z_int"]) == 1
 
