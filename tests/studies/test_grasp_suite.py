@@ -109,7 +109,7 @@ def test_bad_input() -> None:
     ("name", "mapping"),
     [
         ("allegro-right", "joint"),
-        ("leap-right", "virtual-sphere"),
+        pytest.param("leap-right", "virtual-sphere", marks=pytest.mark.slow),  # 43 s
         ("schunk-svh-right", "joint"),
         ("barrett", "virtual-sphere"),
     ],

@@ -603,7 +603,9 @@ class SlaveStation(_Station):
         self._cmd = np.zeros(k)  # the reference sent to the hand
         self._step = np.zeros(k)
         self._sigma = np.zeros(k)
-        self._z = np.zeros(k)  # the interaction in the laws' scale (z_int z_scale)
+        self._z = np.zeros(k)  # the interaction in the laws' scale (z_int z_scale): sent
+        self._z_own = np.zeros(k)  # in the hand's own units: the TDPA's power
+        self._tau_own = 0.0
         self._z_scale = np.array(hand.z_scale, dtype=np.float64)
         self._power = np.array(hand.power_scale, dtype=np.float64)
         self.started = False
@@ -740,7 +742,7 @@ class SlaveStation(_Station):
             np.add(hand.sigma_ref, step, out=self._cmd)
             hand.command(self._cmd)
         elif self._books:
-            self.tdpa.admittance(-self._tau_int, 0.0, 0.0, False)  # no motion: no power
+            self.tdpa.admittance(-self._tau_own, 0.0, 0.0, False)  # no motion: no power
         now = self.now
         silent = self.started and self.last_rx is not None and now - self.last_rx > self.watchdog
         if silent and not self._tripped:
@@ -761,6 +763,8 @@ class SlaveStation(_Station):
         sigma, z = hand.sigma(), hand.z_int()
         if bool(np.all(np.isfinite(sigma)) and np.all(np.isfinite(z))):  # else: the last good
             self._sigma[:] = sigma
+            self._z_own[:] = z
+            self._tau_own = float(z[0])
             np.multiply(z, self._z_scale, out=self._z)
             self._tau_int = float(self._z[0])
         else:
@@ -784,14 +788,15 @@ class SlaveStation(_Station):
     def _passive(self, step: NDArray[np.float64]) -> None:
         """The TDPA's parallel controller on the reference's step (k,), in place.
 
-        One coordinate: its velocity ``power_scale du/dt`` against ``-tau_int``, as seed 001's
+        One coordinate: its velocity ``power_scale du/dt`` against ``-z_int``, as seed 001's
         one-motor port. Several: the scalar port on the motion's speed ``s = |w|``, ``w_i =
-        power_scale_i du_i/dt``, with the effort along it ``f = -z . w / s``; the port's speed
-        scales the whole step (the direction is kept).
+        power_scale_i du_i/dt``, with the effort along it ``f = -z_int . w / s``; the port's
+        speed scales the whole step (the direction is kept). ``z_int`` in the hand's own units
+        (before ``z_scale``), so that the booked power is the hand's physical one.
         """
         scale = self._power / self.dt
         if step.size == 1:
-            v = self.tdpa.admittance(-self._tau_int, float(step[0] * scale[0]), 0.0, self._act)
+            v = self.tdpa.admittance(-self._tau_own, float(step[0] * scale[0]), 0.0, self._act)
             step[0] = v / scale[0]
             return
         w = step * scale
@@ -799,7 +804,7 @@ class SlaveStation(_Station):
         if s == 0.0:
             self.tdpa.admittance(0.0, 0.0, 0.0, self._act)
             return
-        f = -float(self._z @ w) / s
+        f = -float(self._z_own @ w) / s
         v = self.tdpa.admittance(f, s, 0.0, self._act)
         step *= v / s
 
