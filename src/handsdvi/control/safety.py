@@ -180,8 +180,9 @@ class ReferenceSupervisor:
         """The reference to send (a view of :attr:`out`)."""
         sup = self._current
         if sup.state is SafetyState.RUN:
-            if np.all(np.isfinite(ref)):
-                np.clip(ref, 0.0, 1.0, out=self._last)
+            if math.isfinite(float(ref.sum())):  # NaN and inf survive a sum (hot path)
+                np.maximum(ref, 0.0, out=self._last)
+                np.minimum(self._last, 1.0, out=self._last)
                 sup.filter(1.0)  # the timing supervisor's last good value: the whole way
                 self.out[:] = self._last
                 return self.out

@@ -95,6 +95,8 @@ class JointInteractionObserver:
         self._alpha = 1.0 - math.exp(-float(cutoff) * self.dt)
         self.raw = np.zeros(self._CtE.shape[0])
         self.z = np.zeros_like(self.raw)
+        self._dz = np.zeros_like(self.raw)
+        self._tau_v = np.zeros(len(self._v))
         self._started = False
 
     def reset(self) -> None:
@@ -129,14 +131,17 @@ class JointInteractionObserver:
         np.divide(qd, _FRICTION_SPEED, out=self._fric)
         np.tanh(self._fric, out=self._fric)
         self._fric *= self._floss
-        tau_v = tau[self._v]
+        tau_v = self._tau_v
+        np.take(tau, self._v, out=tau_v)
         tau_v += self._fric
         np.dot(self._CtE, tau_v, out=self.raw)
         if not self._started:
             self.z[:] = self.raw
             self._started = True
-        else:
-            self.z += self._alpha * (self.raw - self.z)
+        else:  # z += alpha (raw - z), in place
+            np.subtract(self.raw, self.z, out=self._dz)
+            self._dz *= self._alpha
+            self.z += self._dz
         return self.z
 
 

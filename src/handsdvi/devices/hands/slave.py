@@ -20,6 +20,7 @@ pushing 3 N against its motion (:meth:`ImportedHandSlave._firm_scale`).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -124,6 +125,7 @@ class ImportedHandSlave(Slave):
         self._q = np.zeros(hand.n_joints)
         self._qd = np.zeros(hand.n_joints)
         self._a_meas = np.zeros(n_a)
+        self._q_rel = np.zeros(hand.n_joints)
         self._tau_true = np.zeros(hand.n_joints)
         self._z_true = np.zeros(self._k)
         self._CtE = -(np.asarray(hand.C) @ self.syn.E).T
@@ -189,7 +191,7 @@ class ImportedHandSlave(Slave):
                 f"command: expected {self._k} synergy coordinates {self.coordinates}, got shape "
                 f"{s.shape}"
             )
-        self._clipped = bool(np.any(s < 0.0) or np.any(s > 1.0))
+        self._clipped = bool(s.min() < 0.0 or s.max() > 1.0)
         self._ref[:] = s
 
     def step(self) -> None:
@@ -197,7 +199,8 @@ class ImportedHandSlave(Slave):
         mj, m, d = self._mj, self.model, self.data
         ref = self._supervisor.filter(self._ref)
         np.subtract(ref, self._u, out=self._du)
-        np.clip(self._du, -self.max_step, self.max_step, out=self._du)
+        np.maximum(self._du, -self.max_step, out=self._du)
+        np.minimum(self._du, self.max_step, out=self._du)
         self._u += self._du
         self.syn.actuators(self._u, self._a)
         d.ctrl[self._act] = self._a
@@ -208,9 +211,10 @@ class ImportedHandSlave(Slave):
         self.observer.update(self._q, self._qd, self._a, d.qvel[self._vadr])
         self._q[:] = d.qpos[self._qadr]
         self._qd[:] = d.qvel[self._vadr]
-        np.dot(self._Cpinv, self._q - self._d, out=self._a_meas)
+        np.subtract(self._q, self._d, out=self._q_rel)
+        np.dot(self._Cpinv, self._q_rel, out=self._a_meas)
         self.syn.coordinates(self._a_meas, self._sigma)
-        if not (np.all(np.isfinite(self._q)) and np.all(np.isfinite(self.observer.z))):
+        if not math.isfinite(float(self._q.sum() + self.observer.z.sum())):  # NaN/inf survive
             self._supervisor.trip("non-finite hand sensing")
 
     def sigma(self) -> FloatArray:

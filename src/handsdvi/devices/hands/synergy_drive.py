@@ -94,6 +94,7 @@ class HandSynergies:
         self.mean = np.asarray(self.mapping.mean_r, dtype=np.float64)
         self.base: FloatArray = self.mean + self.mapping.S_r @ self.lo  # the actuation at u = 0
         self._pinv = np.linalg.pinv(self.E)
+        self._a = np.empty(self.E.shape[0])
         self.names = ("closure", "precision", "synergy_3", "synergy_4")[: self.k]
 
     @staticmethod
@@ -105,12 +106,14 @@ class HandSynergies:
         """Actuator targets ``clip(mu_r + S_r lo + E u)`` for coordinates ``u`` (k,), in ``out``."""
         np.dot(self.E, u, out=out)
         out += self.base
-        np.clip(out, self.lower, self.upper, out=out)
+        np.maximum(out, self.lower, out=out)  # ufuncs: np.clip's wrapper costs microseconds
+        np.minimum(out, self.upper, out=out)
         return out
 
     def coordinates(self, a: FloatArray, out: FloatArray) -> FloatArray:
         """The coordinates (k,) whose actuation is nearest ``a`` (least squares), in ``out``."""
-        np.dot(self._pinv, a - self.base, out=out)
+        np.subtract(a, self.base, out=self._a)
+        np.dot(self._pinv, self._a, out=out)
         return out
 
     def closing_motion(self, n: int = 101, rest: float = 0.5) -> tuple[FloatArray, FloatArray]:
