@@ -88,6 +88,8 @@ def test_two_processes_and_a_killed_master(
         (("master", "--sim", "--connect", "tcp/192.168.0.9:7447"), "--insecure"),
         (("slave", "--sim", "--rt-priority", "150"), "--rt-priority: expected 0"),
         (("master", "--sim", "--passivity", "on"), "--passivity: expected one of tdpa"),
+        (("master", "--sim", "--master", "glove"), "--master: expected one of hglove, hexotrac"),
+        (("master", "--sim", "--hand", "nope"), "--hand: expected one of softhand, pneumatic"),
     ],
 )
 def test_refusals(args: tuple[str, ...], match: str) -> None:

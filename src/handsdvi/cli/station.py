@@ -441,7 +441,7 @@ def slave(
 
 @app.command("master")
 def master(
-    sim: Annotated[bool, typer.Option("--sim", help="Simulated operator and HGlove.")] = False,
+    sim: Annotated[bool, typer.Option("--sim", help="Simulated operator (and --master).")] = False,
     rate: Annotated[float, typer.Option(help="Loop rate (Hz).")] = 1000.0,
     connect: Annotated[str, typer.Option(help="Zenoh endpoint of the slave.")] = (
         "tcp/127.0.0.1:7447"
@@ -479,21 +479,33 @@ def master(
             help="The slave's hand (its synergy count sets the port's): as its --hand.",
         ),
     ] = "softhand",
+    master_device: Annotated[
+        str,
+        typer.Option(
+            "--master",
+            metavar=choices(("hglove", "hexotrac", "glove:FILE")),
+            help="The master: an exoskeleton worn by the simulated operator, or a data glove "
+            "replaying a West & Hogan recording.",
+        ),
+    ] = "hglove",
 ) -> None:
     """Run the operator's station: grasp and release repeatedly, render the slave's force."""
     endpoint = _check(sim, connect, insecure, duration, keys, rate, record=record)
     _check_passivity(passivity)
     from handsdvi.cli.teleop import load_or_calibrate
-    from handsdvi.devices.registry import check_slave, slave_sensing
+    from handsdvi.devices.registry import check_master, check_slave, slave_sensing
     from handsdvi.humans.operator import Grasp, GraspIntent
     from handsdvi.runtime.stations import MasterStation
     from handsdvi.teleop.bilateral import MasterSide
 
     check_slave(hand)
-    cal, profile = load_or_calibrate(operator, "station", "hglove")
+    check_master(master_device)
+    worn = master_device if master_device in ("hglove", "hexotrac") else "hglove"
+    cal, profile = load_or_calibrate(operator, "station", worn)
     grasps = [Grasp(0.9), Grasp(0.6, precision=0.5)] * max(1, int(duration / 4.0) + 1)
     intent = GraspIntent(profile, grasps)
-    side = MasterSide(cal, profile, law, "hglove", dt=1.0 / rate, k=slave_sensing(hand)[0])
+    k = slave_sensing(hand)[0]
+    side = MasterSide(cal, profile, law, master_device, dt=1.0 / rate, k=k)
     side.settle(intent(0.0))
 
     def make(link: Any, clock: Any, recorder: Any) -> MasterStation:

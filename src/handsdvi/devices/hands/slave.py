@@ -3,8 +3,9 @@
 :class:`ImportedHandSlave` drives the hand's position servos in a MuJoCo scene that holds it
 (the scene's elements of the hand prefixed ``hand/``): every 1 ms period the reference ``u``
 (k synergy coordinates, :class:`~handsdvi.devices.hands.synergy_drive.HandSynergies`) passes
-the hand's :class:`~handsdvi.control.safety.ReferenceSupervisor`, becomes actuator targets
-``a = clip(a_0 + E u)``, rate-limited per actuator, written to the servos; MuJoCo steps; then
+the hand's :class:`~handsdvi.control.safety.ReferenceSupervisor`, is rate-limited per
+coordinate, becomes actuator targets ``a = clip(a_0 + E u)`` written to the servos; MuJoCo
+steps (as many times as make 1 ms); then
 the hand's own sensing is read: joint encoders and velocities, and the servos' efforts, from
 which :class:`~handsdvi.devices.hands.observer.JointInteractionObserver` estimates ``z_int``
 (k). ``sigma()`` is the least-squares coordinate of the measured actuation. Nothing of the
