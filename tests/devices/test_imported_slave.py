@@ -82,3 +82,14 @@ def test_hands_the_slave_cannot_drive_are_refused_with_a_reason() -> None:
     with pytest.raises(DataError, match="--hand: expected one of"):
         check_slave("no-such-hand")
     assert slave_sensing("pneumatic")[0] == 2 and slave_sensing("leap-right")[0] == 1
+
+
+def test_the_period_is_1_ms_of_whole_mujoco_steps() -> None:
+    h = open_hand("leap-right")
+    for step, n in ((1e-3, 1), (4e-4, 3)):
+        m = fixed_hand_scene(h, timestep=step)
+        s = ImportedHandSlave(h, m)
+        assert s.dt == 1e-3 and m.opt.timestep == pytest.approx(1e-3 / n)
+        t0 = s.data.time
+        s.step()
+        assert s.data.time - t0 == pytest.approx(1e-3)

@@ -53,7 +53,8 @@ class ImportedHandSlave(Slave):
         The hand (servo actuators; its fingers named for human fingers).
     model : mujoco.MjModel
         A scene holding the hand with prefix ``hand/`` (e.g.
-        :func:`~handsdvi.devices.hands.scene.fixed_hand_scene`).
+        :func:`~handsdvi.devices.hands.scene.fixed_hand_scene`); its time step is set to
+        1 ms / n, the largest that makes a 1 ms period of ``n`` whole steps.
     synergies : HandSynergies, optional
         Its coordinates (default: ``k`` inherited through ``auto``).
     k : int
@@ -86,9 +87,10 @@ class ImportedHandSlave(Slave):
         self.data = mj.MjData(model) if data is None else data
         self.syn = synergies or HandSynergies(hand, k=k)
         self._k = self.syn.k
-        self._dt = float(model.opt.timestep)
-        self._substeps = max(1, round(1e-3 / self._dt))
-        self._dt *= self._substeps
+        # a 1 ms period of whole MuJoCo steps: the scene's step becomes 1 ms / n (n >= 1)
+        self._substeps = max(1, math.ceil(1e-3 / float(model.opt.timestep) - 1e-9))
+        model.opt.timestep = 1e-3 / self._substeps
+        self._dt = 1e-3
 
         def ids(kind: Any, names: tuple[str, ...]) -> NDArray[np.intp]:
             out = [mj.mj_name2id(model, kind, HAND_PREFIX + n) for n in names]
