@@ -48,10 +48,11 @@ def list_hands(
     json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:
     """List the built-in hands and the hands found in ../shared/hands."""
-    from handsdvi.devices.registry import slave_sensing
+    from handsdvi.devices.registry import SLAVES, slave_sensing
 
     rows = _rows()
-    rows.append({"name": "pneumatic", "kind": "simulated", "path": None})
+    known = {r["name"] for r in rows}
+    rows += [{"name": n, "kind": "simulated", "path": None} for n in SLAVES if n not in known]
     for r in rows:
         r["synergies"], r["sensing"] = slave_sensing(r["name"])
     if json:

@@ -67,12 +67,12 @@ def demo(
     from handsdvi.viz.teleop_plots import plot_force_arrows, plot_scores, plot_sigma
 
     one_of("--law", law, law_names())
-    from handsdvi.devices.registry import check_slave
+    from handsdvi.devices.registry import SLAVES, check_slave
 
     check_slave(hand)
-    if hand == "pneumatic":
+    if hand in SLAVES and hand not in SESSION_HANDS:  # registered, without a mount to carry
         raise DataError(
-            "--hand pneumatic: the benchmark needs a hand that lifts and carries (an arm "
+            f"--hand {hand}: the benchmark needs a hand that lifts and carries (an arm "
             "mount); expected the SoftHand or an imported hand"
         )
     output_dir(out, "--out")

@@ -492,7 +492,7 @@ def master(
     """Run the operator's station: grasp and release repeatedly, render the slave's force."""
     endpoint = _check(sim, connect, insecure, duration, keys, rate, record=record)
     _check_passivity(passivity)
-    from handsdvi.cli.teleop import load_or_calibrate
+    from handsdvi.cli.teleop import calibration_master, load_or_calibrate
     from handsdvi.devices.registry import check_master, check_slave, slave_sensing
     from handsdvi.humans.operator import Grasp, GraspIntent
     from handsdvi.runtime.stations import MasterStation
@@ -500,8 +500,7 @@ def master(
 
     check_slave(hand)
     check_master(master_device)
-    worn = master_device if master_device in ("hglove", "hexotrac") else "hglove"
-    cal, profile = load_or_calibrate(operator, "station", worn)
+    cal, profile = load_or_calibrate(operator, "station", calibration_master(master_device))
     grasps = [Grasp(0.9), Grasp(0.6, precision=0.5)] * max(1, int(duration / 4.0) + 1)
     intent = GraspIntent(profile, grasps)
     k = slave_sensing(hand)[0]

@@ -104,6 +104,16 @@ def haptic_decimation(rate: int) -> int:
     return 1000 // rate
 
 
+def calibration_master(master: str) -> str:
+    """The exoskeleton a fresh calibration is made through (HGlove for a master not worn).
+
+    A data glove reports its fingertips in the exoskeletons' operator frame.
+    """
+    from handsdvi.devices.registry import MASTERS
+
+    return master if master in MASTERS else MASTERS[0]
+
+
 def load_or_calibrate(
     operator: Path | None,
     user: str,
@@ -167,8 +177,7 @@ def teleop(
     decimation = haptic_decimation(haptic_rate)
     if plot is not None:
         output_dir(plot, "--plot", must_exist=True)
-    worn = master if master in ("hglove", "hexotrac") else "hglove"  # a glove: HGlove frame
-    cal, profile = load_or_calibrate(operator, user, worn)
+    cal, profile = load_or_calibrate(operator, user, calibration_master(master))
     if hand == "softhand":
         identify_hand(json)
     summary: dict[str, Any] = {"scenario": scenario, "law": law, "master": master,

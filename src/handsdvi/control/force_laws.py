@@ -161,10 +161,7 @@ class ImpedanceLaw(ForceLaw):
     ) -> FloatArray:
         """Hand-pose tracking plus the interaction pushing towards a more open pose."""
         cal, s, v = self.calibration, self._s, self._v
-        if u_s.size == 1:
-            cal.setpoint(float(u_s[0]), out=s)
-        else:
-            cal.pose(u_s, out=s)
+        cal.pose(u_s, out=s)  # the database's pose at the slave's closure (k_s = 1)
         np.subtract(s, sigma_m, out=out)
         out *= self.k_v  # z_pos
         cal.setpoint(float(u_m[0]) - self.c, out=v)

@@ -868,7 +868,7 @@ class MasterStation(_Station):
         self.side, self.intent = side, intent
         side.passivity = self.tdpa if self._books else None
         side.passivity_act = self._act
-        self.tau_int, self.u_s = 0.0, 0.0
+        self.tau_int = 0.0
         k = int(side.port.k)  # the slave's coordinates, as the port was built for
         self._sigma = np.zeros(k)
         self._u_s = np.zeros(k)  # the newest state: the slave's coordinates
@@ -904,6 +904,11 @@ class MasterStation(_Station):
         )
         return OTHER_SESSION
 
+    @property
+    def u_s(self) -> float:
+        """The slave's closure in its newest state (0 before any)."""
+        return float(self._u_s[0])
+
     def _command(self, u: NDArray[np.float64]) -> None:
         self._sigma[:] = u
         self._send(sigma=self._sigma)
@@ -931,7 +936,6 @@ class MasterStation(_Station):
         m = self._receive(MessageType.STATE)
         now = self.now
         if m is not None:
-            self.u_s = float(m.sigma[0])
             self.tau_int = m.tau_int
             self._u_s[:] = m.sigma
             self._z_s[:] = m.z

@@ -95,6 +95,7 @@ from handsdvi._mujoco import require_mujoco
 from handsdvi._progress import Progress, Steps
 from handsdvi.devices.hands.planner import (
     HAND_PREFIX,
+    ClosingMotion,
     GraspPlan,
     NoPlacementError,
     plan_grasp,
@@ -348,26 +349,6 @@ def _open(hand: Any) -> Any:
 
 
 # ---------------------------------------------------------------------- commands
-class ClosingMotion:
-    """A closing motion sampled at closures ``c`` (n,): actuator postures ``A`` (n, n_a).
-
-    What the planner reads (``A``, ``c``) and the trial commands (:meth:`at`);
-    ``shape_error`` is the mapping's (m; 0 where the motion is the robot's own).
-    """
-
-    A: FloatArray
-    c: FloatArray
-    shape_error: float = 0.0
-
-    def at(self, s: float) -> FloatArray:
-        """Actuator targets at closure ``s`` in [0, 1] (linear between samples)."""
-        x = min(max(s, 0.0), 1.0) * (len(self.c) - 1)
-        i = min(int(x), len(self.c) - 2)
-        w = x - i
-        out: FloatArray = (1.0 - w) * self.A[i] + w * self.A[i + 1]
-        return out
-
-
 class _Command(ClosingMotion):
     """The closing motion of one grasp type, mapped onto the hand (sampled, 101 points).
 
@@ -409,8 +390,7 @@ class _Command(ClosingMotion):
             x_r = robot.fingertip_positions(A[i])
             x_h = pair.to_robot(pair.human_tips(q_h))
             err2 += float(np.mean(np.sum((x_r - x_h) ** 2, axis=1)))
-        self.A = A
-        self.shape_error = math.sqrt(err2 / n)
+        super().__init__(A, self.c, math.sqrt(err2 / n))
 
 
 # ---------------------------------------------------------------------- pose

@@ -47,7 +47,7 @@ from handsdvi.errors import DataError
 from handsdvi.humans.operator import Grasp, GraspIntent, OperatorProfile
 from handsdvi.kinematics.profiles import minimum_jerk
 from handsdvi.studies.benchmark import BENCHMARK_OBJECTS, HOLD_TOLERANCE, LIFT_FRACTION
-from handsdvi.studies.grasp_suite import ClosingMotion, SuiteObject, SuiteParams, choose_plan
+from handsdvi.studies.grasp_suite import SuiteObject, SuiteParams, choose_plan
 from handsdvi.synergy.calibration import Calibration
 from handsdvi.teleop.bilateral import MasterSide
 
@@ -82,13 +82,6 @@ def benchmark_object(spec: ObjectSpec) -> SuiteObject:
         float(spec.friction if spec.friction is not None else 1.0),
         precision=False,
     )
-
-
-class _Motion(ClosingMotion):
-    """The slave's closing motion along its first synergy (the planner's and the probes')."""
-
-    def __init__(self, syn: HandSynergies) -> None:
-        self.A, self.c = syn.closing_motion()
 
 
 def _trial(
@@ -249,7 +242,7 @@ def run_hand_benchmark(
     t0 = time.perf_counter()
     h = open_hand(hand)
     syn = HandSynergies(h, k=1)
-    motion = _Motion(syn)
+    motion = syn.closing_motion()  # the planner's and its probes'
     suite = SuiteParams(timestep=1e-3, t_hold=1.0)
     intent = GraspIntent(profile, [Grasp(closure, 0.0, 0.0, "power")], p.t_close, 1e3, 0.0, 0.0)
     scores: dict[str, list[float]] = {}

@@ -83,17 +83,18 @@ class JointInteractionObserver:
             self.model.actuator_gainprm[self._act] = servo[0]
             self.model.actuator_biasprm[self._act] = servo[1]
             self.model.actuator_forcerange[self._act] = servo[2]
-        self._CtE = -(np.asarray(hand.C, dtype=np.float64) @ np.asarray(E)).T  # (k, n): -E^T C^T
+        self.to_synergy = -(np.asarray(hand.C, dtype=np.float64) @ np.asarray(E)).T
+        """(k, n): ``-E^T C^T``, a joint effort's share against each coordinate."""
         nv = self.model.nv
         self._floss = np.asarray(self.model.dof_frictionloss[self._v], dtype=np.float64)
         self._fric = np.zeros(len(self._v))
-        self._qd_prev = np.zeros(len(self._v))  # the acceleration's buffer
+        self._qdd_v = np.zeros(len(self._v))  # the hand joints' accelerations
         self._qdd = np.zeros(nv)
         self._Mqdd = np.zeros(nv)
         self._tau = np.zeros(nv)
         self.dt = float(dt)
         self._alpha = 1.0 - math.exp(-float(cutoff) * self.dt)
-        self.raw = np.zeros(self._CtE.shape[0])
+        self.raw = np.zeros(self.to_synergy.shape[0])
         self.z = np.zeros_like(self.raw)
         self._dz = np.zeros_like(self.raw)
         self._tau_v = np.zeros(len(self._v))
@@ -120,9 +121,9 @@ class JointInteractionObserver:
         mj.mj_fwdPosition(m, d)
         mj.mj_fwdVelocity(m, d)
         mj.mj_fwdActuation(m, d)
-        np.subtract(qd_next, qd, out=self._qd_prev)
-        self._qd_prev /= self.dt
-        self._qdd[self._v] = self._qd_prev
+        np.subtract(qd_next, qd, out=self._qdd_v)
+        self._qdd_v /= self.dt
+        self._qdd[self._v] = self._qdd_v
         mj.mj_mulM(m, d, self._Mqdd, self._qdd)
         tau = self._tau
         np.add(self._Mqdd, d.qfrc_bias, out=tau)
@@ -134,7 +135,7 @@ class JointInteractionObserver:
         tau_v = self._tau_v
         np.take(tau, self._v, out=tau_v)
         tau_v += self._fric
-        np.dot(self._CtE, tau_v, out=self.raw)
+        np.dot(self.to_synergy, tau_v, out=self.raw)
         if not self._started:
             self.z[:] = self.raw
             self._started = True

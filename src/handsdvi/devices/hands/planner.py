@@ -20,7 +20,15 @@ from numpy.typing import NDArray
 from handsdvi._mujoco import require_mujoco
 from handsdvi.errors import ModelError
 
-__all__ = ["HAND_PREFIX", "GraspPlan", "HandCloud", "NoPlacementError", "plan_grasp", "rank_plans"]
+__all__ = [
+    "HAND_PREFIX",
+    "ClosingMotion",
+    "GraspPlan",
+    "HandCloud",
+    "NoPlacementError",
+    "plan_grasp",
+    "rank_plans",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -61,6 +69,25 @@ class GraspPlan:
     s_contact: float
     groups: int
     balance: float
+
+
+class ClosingMotion:
+    """A closing motion sampled at closures ``c`` (n,): actuator postures ``A`` (n, n_a).
+
+    What the planner reads (``A``, ``c``) and the trial commands (:meth:`at`);
+    ``shape_error`` is the mapping's (m; 0 where the motion is the robot's own).
+    """
+
+    def __init__(self, A: FloatArray, c: FloatArray, shape_error: float = 0.0) -> None:
+        self.A, self.c, self.shape_error = A, c, float(shape_error)
+
+    def at(self, s: float) -> FloatArray:
+        """Actuator targets at closure ``s`` in [0, 1] (linear between samples)."""
+        x = min(max(s, 0.0), 1.0) * (len(self.c) - 1)
+        i = min(int(x), len(self.c) - 2)
+        w = x - i
+        out: FloatArray = (1.0 - w) * self.A[i] + w * self.A[i + 1]
+        return out
 
 
 class HandCloud:

@@ -131,7 +131,6 @@ class ImportedHandSlave(Slave):
         self._q_rel = np.zeros(hand.n_joints)
         self._tau_true = np.zeros(hand.n_joints)
         self._z_true = np.zeros(self._k)
-        self._CtE = -(np.asarray(hand.C) @ self.syn.E).T
         self._Cpinv = np.linalg.pinv(np.asarray(hand.C))
         self._d = np.asarray(hand.d, dtype=np.float64)
         self._clipped = False
@@ -278,7 +277,7 @@ class ImportedHandSlave(Slave):
     def z_int_true(self) -> FloatArray:
         """The simulator's contact effort in synergy space (k,): what :meth:`z_int` estimates."""
         contact_effort(self.model, self.data, self._hand_bodies, self._vadr, self._tau_true)
-        np.dot(self._CtE, self._tau_true, out=self._z_true)
+        np.dot(self.observer.to_synergy, self._tau_true, out=self._z_true)
         return self._z_true
 
     def in_contact(self) -> bool:
@@ -332,16 +331,8 @@ def make_imported_slave(
             f"object: an imported hand holds a fixed ball (kind 'sphere'), got {obj.kind!r}"
         )
     radius = float(obj.size[0])
-    A, c = syn.closing_motion()
-    plan = plan_grasp(hand, _Motion(A, c), _Ball(radius, getattr(obj, "name", "ball")))[0]
+    plan = plan_grasp(hand, syn.closing_motion(), _Ball(radius, getattr(obj, "name", "ball")))[0]
     return ImportedHandSlave(hand, fixed_hand_scene(hand, plan.center, radius), syn)
-
-
-class _Motion:
-    """A closing motion as the planner reads it."""
-
-    def __init__(self, A: FloatArray, c: FloatArray) -> None:
-        self.A, self.c = A, c
 
 
 class _Ball:

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from handsdvi.devices.hands.planner import ClosingMotion
 from handsdvi.errors import DataError, ModelError
 from handsdvi.kinematics.grasp_postures import primitive_posture
 from handsdvi.kinematics.paradigmatic import ParadigmaticHand
@@ -116,8 +117,8 @@ class HandSynergies:
         np.dot(self._pinv, self._a, out=out)
         return out
 
-    def closing_motion(self, n: int = 101, rest: float = 0.5) -> tuple[FloatArray, FloatArray]:
-        """The grasp planner's closing motion ``(A, c)`` along coordinate 1.
+    def closing_motion(self, n: int = 101, rest: float = 0.5) -> ClosingMotion:
+        """The grasp planner's closing motion along coordinate 1.
 
         ``A`` (n, n_a): actuator postures from coordinate 1 at 0 to 1, the others at ``rest``;
         ``c`` (n,): their closures.
@@ -128,4 +129,4 @@ class HandSynergies:
         for i, ci in enumerate(c):
             u[0] = ci
             self.actuators(u, A[i])
-        return A, c
+        return ClosingMotion(A, c)
